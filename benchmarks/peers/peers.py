@@ -408,7 +408,7 @@ def main():
         every = r.get("ours_all", {})
         one = every.get("mass_matrix_bias_gravity", {}).get("ns")
         const = every.get("mass_matrix_bias_gravity@const", {}).get("ns")
-        nle = every.get("mass_matrix_and_rhs", {}).get("ns")
+        nle = every.get("mass_matrix_and_nonlinear_effects", {}).get("ns")
         single = every.get("mass_matrix_bias_gravity@f32", {}).get("ns")
         rows.append([
             str(n), fmt_ns(ours), fmt_ns(one), fmt_ns(const), fmt_ns(sy), fmt_ns(cs), fmt_ns(pn),
@@ -417,7 +417,7 @@ def main():
             fmt_ns(nle), fmt_ratio(nle, cs), fmt_ns(single),
             fmt_int(r.get("ours", {}).get("ops")),
             fmt_int(every.get("mass_matrix_bias_gravity", {}).get("ops")),
-            fmt_int(every.get("mass_matrix_and_rhs", {}).get("ops")),
+            fmt_int(every.get("mass_matrix_and_nonlinear_effects", {}).get("ops")),
             fmt_int(r["sympy"]["ops"]["total"] if "sympy" in r else None),
             fmt_int(r["casadi"]["ops"]["total"]),
             fmt_s(r["sympy"]["derivation_s"] if "sympy" in r else None),
@@ -429,19 +429,21 @@ def main():
     table = ["| " + " | ".join(head) + " |", "|" + "|".join("---:" for _ in head) + "|"]
     table += ["| " + " | ".join(row) + " |" for row in rows]
     # The same comparison with every side's fastest short batch.
-    # "ours M + nle" is `mass_matrix_and_rhs`: M and h + g in one pass, the outputs of CasADi's M and nle.
+    # "ours M + nle" is `mass_matrix_and_nonlinear_effects`: M and h + g in one pass, the outputs of CasADi's M
+    # and nle (and of Pinocchio's crba and nonLinearEffects).
     short_head = ["N", "ours one call ns", "ours M + nle ns", "sympy→C ns", "CasADi→C ns", "Pinocchio ns",
-                  "one call/CasADi", "M + nle/CasADi", "one call/sympy", "one call/Pinocchio"]
+                  "one call/CasADi", "M + nle/CasADi", "one call/sympy", "M + nle/sympy", "one call/Pinocchio",
+                  "M + nle/Pinocchio"]
     short_table = ["| " + " | ".join(short_head) + " |", "|" + "|".join("---:" for _ in short_head) + "|"]
     for n, r in results.items():
         one = r.get("ours_short", {}).get("mass_matrix_bias_gravity")
-        rhs = r.get("ours_short", {}).get("mass_matrix_and_rhs")
+        rhs = r.get("ours_short", {}).get("mass_matrix_and_nonlinear_effects")
         sy = r["c"].get("sympy", {}).get("fastest")
         cs = r["c"]["casadi"].get("fastest")
         pn = r["pinocchio"].get("fastest")
         short_table.append("| " + " | ".join([str(n), fmt_ns(one), fmt_ns(rhs), fmt_ns(sy), fmt_ns(cs), fmt_ns(pn),
                                               fmt_ratio(one, cs), fmt_ratio(rhs, cs), fmt_ratio(one, sy),
-                                              fmt_ratio(one, pn)]) + " |")
+                                              fmt_ratio(rhs, sy), fmt_ratio(one, pn), fmt_ratio(rhs, pn)]) + " |")
 
     notes = []
     for n, r in results.items():
@@ -479,9 +481,9 @@ def main():
         "",
         "Ours: mass_matrix+bias+gravity (three calls); one call: mass_matrix_bias_gravity (M, h and g from one "
         "program); const params: the same with the parameters known to the compiler, as the peers' C has them; "
-        "ours M + nle: mass_matrix_and_rhs (M and τ − h − g in one pass); f32: the one call in single precision; "
-        "M + nle: the operations of mass_matrix_and_rhs (M and τ − h − g, the same outputs as the peers' M and "
-        "nle plus n subtractions). sympy→C: M and forcing; CasADi→C: M and nle; Pinocchio: crba + "
+        "ours M + nle: mass_matrix_and_nonlinear_effects (M and h + g in one pass, the peers' M and nle); f32: "
+        "the one call in single precision; M + nle: the operations of mass_matrix_and_nonlinear_effects. "
+        "sympy→C: M and forcing; CasADi→C: M and nle; Pinocchio: crba + "
         "nonLinearEffects. Ours is built with -C target-cpu=native. Ops: additions and subtractions, "
         "multiplications, divisions, and one per sin or cos evaluated; negations are not counted.",
         "",

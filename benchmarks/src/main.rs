@@ -126,6 +126,13 @@ fn timings(batches: usize, reading: Reading) {
                     ops(c, "mass_matrix_and_rhs"),
                 ),
                 (
+                    "mass_matrix_and_nonlinear_effects",
+                    ns_per_call(batches, reading, || {
+                        m::mass_matrix_and_nonlinear_effects(black_box(&p), black_box(&q), black_box(&qd))
+                    }),
+                    ops(c, "mass_matrix_and_nonlinear_effects"),
+                ),
+                (
                     "forward_dynamics",
                     ns_per_call(batches, reading, || {
                         m::forward_dynamics(black_box(&p), black_box(&q), black_box(&qd), black_box(&tau))

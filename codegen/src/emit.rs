@@ -905,6 +905,28 @@ pub fn module(
         composed,
         &rhs_wrap,
     );
+    // M and h + g in one program: the outputs of Pinocchio's `crba` and `nonLinearEffects` and of CasADi's M and
+    // nle, for a controller that needs both (computed torque, τ = M v + h + g). In the recursive form h + g is one
+    // pass with gravity as the base's acceleration, which costs less than h and g apart.
+    let nle_candidates = candidates(
+        eqs.map(|e| {
+            let mut v = flat(&e.mass_matrix);
+            v.extend(simplify(
+                e.generalized_forces.iter().map(|f| f.subst(&|s| matches!(s, Sym::Acc(_)).then(Expr::zero))).collect(),
+            ));
+            v
+        }),
+        st(&|s| s.sums.mass_matrix.iter().chain(&s.sums.nonlinear_effects).copied().collect()),
+        tr(&|t| t.mass_matrix.iter().chain(&t.nonlinear_effects).copied().collect()),
+    );
+    let _ = emit_choice(
+        "mass_matrix_and_nonlinear_effects",
+        "M(q) and the nonlinear effects h(q, q̇) + g(q) in one call, with their shared work done once: the outputs of Pinocchio's `crba` and `nonLinearEffects`, for computed-torque control (τ = M v + h + g).",
+        quote!(#q_arg, #qd_arg),
+        quote!((nalgebra::SMatrix<T, DOF, DOF>, nalgebra::SVector<T, DOF>)),
+        nle_candidates,
+        &rhs_wrap,
+    );
     let cholesky = cholesky_solve(n);
     let forward = quote! {
         /// The accelerations q̈ = M⁻¹ (B τ − h − g), by a Cholesky factorisation of M.

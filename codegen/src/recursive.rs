@@ -270,7 +270,15 @@ pub fn tree(p: &mut Program, model: &Model) -> Option<Terms> {
     let mass_matrix = composite_mass_matrix(p, &joints, &comp, n);
     // g from the composite bodies of M, not from a third pass: a rotation and a cross product per joint.
     let gravity_terms = composite_gravity(p, &joints, &comp, &gravity, n);
-    Some(Terms { mass_matrix, bias, gravity: gravity_terms, input_matrix, generalized_forces, rhs })
+    Some(Terms {
+        mass_matrix,
+        bias,
+        gravity: gravity_terms,
+        input_matrix,
+        generalized_forces,
+        rhs,
+        nonlinear_effects: both,
+    })
 }
 
 /// g(q) from the composite bodies of the mass matrix: g = ∂V/∂q with V = −Σ_k m_k G·p_k, so joint i's entry is

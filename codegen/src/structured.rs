@@ -61,17 +61,23 @@ pub struct Terms {
     pub generalized_forces: Vec<usize>,
     /// B τ − h − g.
     pub rhs: Vec<usize>,
+    /// h + g, the nonlinear effects (Pinocchio's and CasADi's `nle`). Not among [`Terms::roots_mut`]: rebuilt
+    /// after every other root, so that adding it left the other functions' programs as they were.
+    pub nonlinear_effects: Vec<usize>,
 }
 
 impl Terms {
-    fn roots_mut(&mut self) -> impl Iterator<Item = &mut usize> {
-        self.mass_matrix
+    /// The roots, and apart the nonlinear effects' (see [`Terms::nonlinear_effects`]).
+    fn roots_mut(&mut self) -> (impl Iterator<Item = &mut usize>, core::slice::IterMut<'_, usize>) {
+        let Terms { mass_matrix, bias, gravity, input_matrix, generalized_forces, rhs, nonlinear_effects } = self;
+        let roots = mass_matrix
             .iter_mut()
-            .chain(self.bias.iter_mut())
-            .chain(self.gravity.iter_mut())
-            .chain(self.input_matrix.iter_mut())
-            .chain(self.generalized_forces.iter_mut())
-            .chain(self.rhs.iter_mut())
+            .chain(bias.iter_mut())
+            .chain(gravity.iter_mut())
+            .chain(input_matrix.iter_mut())
+            .chain(generalized_forces.iter_mut())
+            .chain(rhs.iter_mut());
+        (roots, nonlinear_effects.iter_mut())
     }
 }
 
@@ -616,6 +622,7 @@ pub fn structured(model: &Model) -> Option<Structured> {
     let potential_energy = sum(&mut p, potential);
     let mass_matrix: Vec<usize> =
         (0..n).flat_map(|i| (0..n).map(move |j| (i, j))).map(|(i, j)| mass[i.max(j)][i.min(j)]).collect();
+    let nonlinear_effects: Vec<usize> = bias.iter().zip(&gravity).map(|(&h, &g)| p.add(h, g)).collect();
     let mut s = Structured {
         graph: p,
         sums: Terms {
@@ -625,6 +632,7 @@ pub fn structured(model: &Model) -> Option<Structured> {
             input_matrix: input.into_iter().flatten().collect(),
             generalized_forces: general,
             rhs,
+            nonlinear_effects,
         },
         coupling,
         kinetic_energy,
@@ -644,7 +652,9 @@ pub fn structured(model: &Model) -> Option<Structured> {
 
 impl Structured {
     fn roots_mut(&mut self) -> Vec<&mut usize> {
-        let mut v: Vec<&mut usize> = self.sums.roots_mut().collect();
+        let (sums, mut last) = self.sums.roots_mut();
+        let mut v: Vec<&mut usize> = sums.collect();
+        let mut tree_last = None;
         v.extend(self.coupling.iter_mut());
         v.push(&mut self.kinetic_energy);
         v.push(&mut self.potential_energy);
@@ -653,12 +663,16 @@ impl Structured {
             v.extend(c.iter_mut());
         }
         if let Some(t) = &mut self.tree {
-            v.extend(t.roots_mut());
+            let (roots, nle) = t.roots_mut();
+            v.extend(roots);
+            tree_last = Some(nle);
         }
         // Last, so that the nodes the emitted functions use are rebuilt in the same order as without them.
         for u in self.velocities.iter_mut().chain(self.efforts.iter_mut()) {
             v.extend(u.iter_mut());
         }
+        v.extend(&mut last);
+        v.extend(tree_last.into_iter().flatten());
         v
     }
 }

@@ -4520,6 +4520,1020 @@ pub fn mass_matrix_and_rhs<T: crate::Number>(
         ),
     )
 }
+/// M(q) and the nonlinear effects h(q, q̇) + g(q) in one call, with their shared work done once: the outputs of Pinocchio's `crba` and `nonLinearEffects`, for computed-torque control (τ = M v + h + g).
+///
+/// Cost: 975 additions, 1347 multiplications, 0 divisions, 12 sin_cos calls (2334 operations). Built from the recursive form (9642 with the structured form).
+#[inline]
+pub fn mass_matrix_and_nonlinear_effects<T: crate::Number>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+) -> (nalgebra::SMatrix<T, DOF, DOF>, nalgebra::SVector<T, DOF>) {
+    let [[q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12]] = q.data.0;
+    let [[dq1, dq2, dq3, dq4, dq5, dq6, dq7, dq8, dq9, dq10, dq11, dq12]] = qd.data.0;
+    let fma = T::fmuladd;
+    let zero = T::lit(0.0);
+    let [s_q2, s_q3, s_q4, s_q5, s_q6, s_q7, s_q8, s_q9, s_q10, s_q11, s_q12, c_q2, c_q3,
+    c_q4, c_q5, c_q6, c_q7, c_q8, c_q9, c_q10, c_q11, c_q12, t0, t1, t2, t3, t4, t5, t6,
+    t7, t8, t9, t10, t11, t12, t13, t14, t15, t17, t18, t19, t20, t21, t22, t23, t24,
+    t25, t26, t27, t28, t29, t30, t31, t32, t33, t34, t35, t36, t37, t38, t39, t40, t41,
+    t42, t43, t44, t45, t46, t47, t48, t49, t50, t51, t52, t53, t54, t55, t56, t57, t58,
+    t59, t60, t61, t62, t63, t64, t65, t66, t67, t68, t69, t70, t71, t72, t73, t74, t75,
+    t76, t77, t78, t79, t80, t81, t82, t83, t84, t85, t86, t87, t88, t89, t90, t91, t92,
+    t93, t94, t95, t96, t97, t98, t99, t100, t101, t102, t103, t104, t105, t106, t107,
+    t108, t109, t110, t111, t112, t113, t114, t115, t116, t117, t118, t119, t120, t121,
+    t122, t123, t124, t125, t126] = {
+        let (
+            [s_q1,
+            s_q2, s_q3, s_q4, s_q5, s_q6, s_q7, s_q8, s_q9, s_q10, s_q11, s_q12,
+            ],
+            [c_q1,
+            c_q2, c_q3, c_q4, c_q5, c_q6, c_q7, c_q8, c_q9, c_q10, c_q11, c_q12,
+            ],
+        ) = crate::sin_cos_array([q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12]);
+        let t0 = p.l1 + p.l1;
+        let t1 = p.l2 + p.l2;
+        let t2 = p.l3 + p.l3;
+        let t3 = p.l4 + p.l4;
+        let t4 = p.l5 + p.l5;
+        let t5 = p.l6 + p.l6;
+        let t6 = p.l7 + p.l7;
+        let t7 = p.l8 + p.l8;
+        let t8 = p.l9 + p.l9;
+        let t9 = p.l10 + p.l10;
+        let t10 = p.l11 + p.l11;
+        let t11 = s_q1 * p.g;
+        let t12 = dq1 * s_q2;
+        let t13 = dq1 * c_q2;
+        let t14 = dq2 * t13;
+        let t15 = dq2 * t12;
+        let t16 = fma(dq1, dq1 * t0, c_q1 * p.g);
+        let t17 = s_q2 * t16;
+        let t18 = dq2 * p.ixx2;
+        let t19 = p.iyy2 * t12;
+        let t20 = p.izz2 * t13;
+        let t21 = fma(s_q3, t12, dq2 * c_q3);
+        let t22 = fma(-dq2, s_q3, c_q3 * t12);
+        let t23 = dq3 + t13;
+        let t24 = t1 * t13;
+        let t25 = dq2 * t1;
+        let t26 = fma(c_q2, t16, fma(dq2, t25, t13 * t24));
+        let t27 = p.l3 * t23;
+        let t28 = p.l3 * t21;
+        let t29 = p.ixx3 * t21;
+        let t30 = p.iyy3 * t22;
+        let t31 = p.izz3 * t23;
+        let t32 = fma(s_q4, t23, c_q4 * t22);
+        let t33 = fma(-s_q4, t22, c_q4 * t23);
+        let t34 = dq4 + t21;
+        let t35 = t2 * t23;
+        let t36 = t2 * t21;
+        let t37 = p.l4 * t33;
+        let t38 = p.l4 * t34;
+        let t39 = p.ixx4 * t34;
+        let t40 = p.iyy4 * t32;
+        let t41 = p.izz4 * t33;
+        let t42 = fma(s_q5, t32, c_q5 * t34);
+        let t43 = fma(-s_q5, t34, c_q5 * t32);
+        let t44 = dq5 + t33;
+        let t45 = t3 * t33;
+        let t46 = t3 * t34;
+        let t47 = p.l5 * t44;
+        let t48 = p.l5 * t42;
+        let t49 = p.ixx5 * t42;
+        let t50 = p.iyy5 * t43;
+        let t51 = p.izz5 * t44;
+        let t52 = fma(s_q6, t44, c_q6 * t43);
+        let t53 = fma(-s_q6, t43, c_q6 * t44);
+        let t54 = dq6 + t42;
+        let t55 = t4 * t44;
+        let t56 = t4 * t42;
+        let t57 = p.l6 * t53;
+        let t58 = p.l6 * t54;
+        let t59 = p.ixx6 * t54;
+        let t60 = p.iyy6 * t52;
+        let t61 = p.izz6 * t53;
+        let t62 = fma(s_q7, t52, c_q7 * t54);
+        let t63 = fma(-s_q7, t54, c_q7 * t52);
+        let t64 = dq7 + t53;
+        let t65 = t5 * t53;
+        let t66 = t5 * t54;
+        let t67 = p.l7 * t64;
+        let t68 = p.l7 * t62;
+        let t69 = p.ixx7 * t62;
+        let t70 = p.iyy7 * t63;
+        let t71 = p.izz7 * t64;
+        let t72 = fma(s_q8, t64, c_q8 * t63);
+        let t73 = fma(-s_q8, t63, c_q8 * t64);
+        let t74 = dq8 + t62;
+        let t75 = t6 * t64;
+        let t76 = t6 * t62;
+        let t77 = p.l8 * t73;
+        let t78 = p.l8 * t74;
+        let t79 = p.ixx8 * t74;
+        let t80 = p.iyy8 * t72;
+        let t81 = p.izz8 * t73;
+        let t82 = fma(s_q9, t72, c_q9 * t74);
+        let t83 = fma(-s_q9, t74, c_q9 * t72);
+        let t84 = dq9 + t73;
+        let t85 = t7 * t73;
+        let t86 = t7 * t74;
+        let t87 = p.l9 * t84;
+        let t88 = p.l9 * t82;
+        let t89 = p.ixx9 * t82;
+        let t90 = p.iyy9 * t83;
+        let t91 = p.izz9 * t84;
+        let t92 = fma(s_q10, t84, c_q10 * t83);
+        let t93 = fma(-s_q10, t83, c_q10 * t84);
+        let t94 = dq10 + t82;
+        let t95 = t8 * t84;
+        let t96 = t8 * t82;
+        let t97 = p.l10 * t93;
+        let t98 = p.l10 * t94;
+        let t99 = p.ixx10 * t94;
+        let t100 = p.iyy10 * t92;
+        let t101 = p.izz10 * t93;
+        let t102 = fma(s_q11, t92, c_q11 * t94);
+        let t103 = fma(-s_q11, t94, c_q11 * t92);
+        let t104 = dq11 + t93;
+        let t105 = t9 * t93;
+        let t106 = t9 * t94;
+        let t107 = p.l11 * t104;
+        let t108 = p.l11 * t102;
+        let t109 = p.ixx11 * t102;
+        let t110 = p.iyy11 * t103;
+        let t111 = p.izz11 * t104;
+        let t112 = fma(s_q12, t104, c_q12 * t103);
+        let t113 = fma(-s_q12, t103, c_q12 * t104);
+        let t114 = dq12 + t102;
+        let t115 = t10 * t104;
+        let t116 = t10 * t102;
+        let t117 = p.l12 * t113;
+        let t118 = p.l12 * t114;
+        let t119 = p.ixx12 * t114;
+        let t120 = p.iyy12 * t112;
+        let t121 = p.izz12 * t113;
+        let t122 = fma(s_q3, t14, dq3 * t22);
+        let t123 = fma(-dq3, t21, c_q3 * t14);
+        let t124 = fma(dq4, t33, fma(-s_q4, t15, c_q4 * t123));
+        let t125 = fma(dq4, t32, fma(c_q4, t15, s_q4 * t123));
+        let t126 = fma(dq5, t43, fma(s_q5, t124, c_q5 * t122));
+        [
+            s_q2, s_q3, s_q4, s_q5, s_q6, s_q7, s_q8, s_q9, s_q10, s_q11, s_q12, c_q2, c_q3, c_q4,
+            c_q5, c_q6, c_q7, c_q8, c_q9, c_q10, c_q11, c_q12, t0, t1, t2, t3, t4, t5, t6, t7, t8,
+            t9, t10, t11, t12, t13, t14, t15, t17, t18, t19, t20, t21, t22, t23, t24, t25, t26, t27,
+            t28, t29, t30, t31, t32, t33, t34, t35, t36, t37, t38, t39, t40, t41, t42, t43, t44,
+            t45, t46, t47, t48, t49, t50, t51, t52, t53, t54, t55, t56, t57, t58, t59, t60, t61,
+            t62, t63, t64, t65, t66, t67, t68, t69, t70, t71, t72, t73, t74, t75, t76, t77, t78,
+            t79, t80, t81, t82, t83, t84, t85, t86, t87, t88, t89, t90, t91, t92, t93, t94, t95,
+            t96, t97, t98, t99, t100, t101, t102, t103, t104, t105, t106, t107, t108, t109, t110,
+            t111, t112, t113, t114, t115, t116, t117, t118, t119, t120, t121, t122, t123, t124,
+            t125, t126,
+        ]
+    };
+    let [t127, t142, t146, t147, t148, t152, t154, t155, t160, t161, t162, t210, t218,
+    t223, t232, t237, t246, t248, t249, t250, t251, t252, t253, t254] = {
+        let t127 = fma(-dq5, t42, fma(-s_q5, t122, c_q5 * t124));
+        let t128 = fma(dq6, t53, fma(-s_q6, t125, c_q6 * t127));
+        let t129 = fma(dq6, t52, fma(c_q6, t125, s_q6 * t127));
+        let t130 = fma(dq7, t63, fma(s_q7, t128, c_q7 * t126));
+        let t131 = fma(-dq7, t62, fma(-s_q7, t126, c_q7 * t128));
+        let t132 = fma(dq8, t73, fma(-s_q8, t129, c_q8 * t131));
+        let t133 = fma(dq8, t72, fma(c_q8, t129, s_q8 * t131));
+        let t134 = fma(dq9, t83, fma(s_q9, t132, c_q9 * t130));
+        let t135 = fma(-dq9, t82, fma(-s_q9, t130, c_q9 * t132));
+        let t136 = fma(dq10, t93, fma(-s_q10, t133, c_q10 * t135));
+        let t137 = fma(dq10, t92, fma(c_q10, t133, s_q10 * t135));
+        let t138 = fma(dq11, t103, fma(s_q11, t136, c_q11 * t134));
+        let t139 = fma(-dq11, t102, fma(-s_q11, t134, c_q11 * t136));
+        let t140 = fma(dq12, t112, fma(c_q12, t137, s_q12 * t139));
+        let t141 = fma(
+            p.iyy12,
+            fma(dq12, t113, fma(-s_q12, t137, c_q12 * t139)),
+            fma(-t114, t121, t113 * t119),
+        );
+        let t142 = p.m2 * fma(-t12, dq2 * p.l2, fma(-p.l2, t15, t11));
+        let t143 = fma(-t12, t25, fma(-t1, t15, t11));
+        let t144 = fma(t12, t24, t17);
+        let t145 = fma(c_q3, t143, s_q3 * t26);
+        let t146 = fma(-s_q3, t143, c_q3 * t26);
+        let t147 = p.m3 * fma(-t22, t28, fma(-p.l3, t15, t145));
+        let t148 = p.m3 * fma(t22, t27, fma(p.l3, t122, t144));
+        let t149 = fma(-t22, t36, fma(-t2, t15, t145));
+        let t150 = fma(t21, t36, t23 * t35) + t146;
+        let t151 = fma(t22, t35, fma(t2, t122, t144));
+        let t152 = fma(-s_q4, t151, c_q4 * t150);
+        let t153 = fma(c_q4, t151, s_q4 * t150);
+        let t154 = p.m4 * fma(-t32, t38, fma(-p.l4, t125, t149));
+        let t155 = p.m4 * fma(t32, t37, fma(p.l4, t122, t153));
+        let t156 = fma(-t32, t46, fma(-t3, t125, t149));
+        let t157 = fma(t34, t46, t33 * t45) + t152;
+        let t158 = fma(t32, t45, fma(t3, t122, t153));
+        let t159 = fma(s_q5, t157, c_q5 * t156);
+        let t160 = fma(-s_q5, t156, c_q5 * t157);
+        let t161 = p.m5 * fma(-t43, t48, fma(-p.l5, t125, t159));
+        let t162 = p.m5 * fma(t43, t47, fma(p.l5, t126, t158));
+        let t163 = fma(-t43, t56, fma(-t4, t125, t159));
+        let t164 = fma(t42, t56, t44 * t55) + t160;
+        let t165 = fma(t43, t55, fma(t4, t126, t158));
+        let t166 = fma(-s_q6, t165, c_q6 * t164);
+        let t167 = fma(c_q6, t165, s_q6 * t164);
+        let t168 = p.m6 * fma(-t52, t58, fma(-p.l6, t129, t163));
+        let t169 = p.m6 * fma(t52, t57, fma(p.l6, t126, t167));
+        let t170 = fma(-t52, t66, fma(-t5, t129, t163));
+        let t171 = fma(t54, t66, t53 * t65) + t166;
+        let t172 = fma(t52, t65, fma(t5, t126, t167));
+        let t173 = fma(s_q7, t171, c_q7 * t170);
+        let t174 = fma(-s_q7, t170, c_q7 * t171);
+        let t175 = p.m7 * fma(-t63, t68, fma(-p.l7, t129, t173));
+        let t176 = p.m7 * fma(t63, t67, fma(p.l7, t130, t172));
+        let t177 = fma(-t63, t76, fma(-t6, t129, t173));
+        let t178 = fma(t62, t76, t64 * t75) + t174;
+        let t179 = fma(t63, t75, fma(t6, t130, t172));
+        let t180 = fma(-s_q8, t179, c_q8 * t178);
+        let t181 = fma(c_q8, t179, s_q8 * t178);
+        let t182 = p.m8 * fma(-t72, t78, fma(-p.l8, t133, t177));
+        let t183 = p.m8 * fma(t72, t77, fma(p.l8, t130, t181));
+        let t184 = fma(-t72, t86, fma(-t7, t133, t177));
+        let t185 = fma(t74, t86, t73 * t85) + t180;
+        let t186 = fma(t72, t85, fma(t7, t130, t181));
+        let t187 = fma(s_q9, t185, c_q9 * t184);
+        let t188 = fma(-s_q9, t184, c_q9 * t185);
+        let t189 = p.m9 * fma(-t83, t88, fma(-p.l9, t133, t187));
+        let t190 = p.m9 * fma(t83, t87, fma(p.l9, t134, t186));
+        let t191 = fma(-t83, t96, fma(-t8, t133, t187));
+        let t192 = fma(t82, t96, t84 * t95) + t188;
+        let t193 = fma(t83, t95, fma(t8, t134, t186));
+        let t194 = fma(-s_q10, t193, c_q10 * t192);
+        let t195 = fma(c_q10, t193, s_q10 * t192);
+        let t196 = p.m10 * fma(-t92, t98, fma(-p.l10, t137, t191));
+        let t197 = p.m10 * fma(t92, t97, fma(p.l10, t134, t195));
+        let t198 = fma(-t92, t106, fma(-t9, t137, t191));
+        let t199 = fma(t94, t106, t93 * t105) + t194;
+        let t200 = fma(t92, t105, fma(t9, t134, t195));
+        let t201 = fma(s_q11, t199, c_q11 * t198);
+        let t202 = fma(-s_q11, t198, c_q11 * t199);
+        let t203 = p.m11 * fma(-t103, t108, fma(-p.l11, t137, t201));
+        let t204 = p.m11 * fma(t103, t107, fma(p.l11, t138, t200));
+        let t205 = fma(t102, t116, t104 * t115) + t202;
+        let t206 = fma(t103, t115, fma(t10, t138, t200));
+        let t207 = p.m12
+            * fma(
+                -t112, t118,
+                fma(-p.l12, t140, fma(-t103, t116, fma(-t10, t137, t201))),
+            );
+        let t208 = p.m12
+            * (fma(t114, t118, t113 * t117) + fma(-s_q12, t206, c_q12 * t205));
+        let t209 = p.m12
+            * fma(t112, t117, fma(p.l12, t138, fma(c_q12, t206, s_q12 * t205)));
+        let t210 = fma(p.l12, t209, fma(p.ixx12, t138, fma(-t113, t120, t112 * t121)));
+        let t211 = fma(p.l12, t207, fma(-p.izz12, t140, fma(-t112, t119, t114 * t120)));
+        let t212 = fma(-c_q12, t209, s_q12 * t208);
+        let t213 = t203 + t207;
+        let t214 = fma(
+            p.m11,
+            fma(t102, t108, t104 * t107) + t202,
+            fma(s_q12, t209, c_q12 * t208),
+        );
+        let t215 = t212 - t204;
+        let t216 = fma(p.l11, t204, fma(p.ixx11, t138, fma(-t104, t110, t103 * t111)))
+            + fma(-t10, t212, t210);
+        let t217 = fma(p.iyy11, t139, fma(-t102, t111, t104 * t109))
+            + fma(-s_q12, t211, c_q12 * t141);
+        let t218 = fma(p.l11, t203, fma(-p.izz11, t137, fma(-t103, t109, t102 * t110)))
+            + fma(t10, t207, fma(c_q12, t211, s_q12 * t141));
+        let t219 = fma(-s_q11, t214, c_q11 * t213);
+        let t220 = t196 + t219;
+        let t221 = fma(
+            p.m10,
+            fma(t94, t98, t93 * t97) + t194,
+            fma(c_q11, t214, s_q11 * t213),
+        );
+        let t222 = t215 - t197;
+        let t223 = fma(p.l10, t197, fma(p.ixx10, t134, fma(-t93, t100, t92 * t101)))
+            + fma(-t9, t215, fma(-s_q11, t217, c_q11 * t216));
+        let t224 = fma(p.iyy10, t136, fma(-t94, t101, t93 * t99))
+            + fma(c_q11, t217, s_q11 * t216);
+        let t225 = fma(p.l10, t196, fma(-p.izz10, t137, fma(-t92, t99, t94 * t100)))
+            + fma(t9, t219, t218);
+        let t226 = fma(c_q10, t222, s_q10 * t221);
+        let t227 = t189 + t220;
+        let t228 = fma(
+            p.m9,
+            fma(t82, t88, t84 * t87) + t188,
+            fma(-s_q10, t222, c_q10 * t221),
+        );
+        let t229 = t226 - t190;
+        let t230 = fma(p.l9, t190, fma(p.ixx9, t134, fma(-t84, t90, t83 * t91)))
+            + fma(-t8, t226, t223);
+        let t231 = fma(p.iyy9, t135, fma(-t82, t91, t84 * t89))
+            + fma(-s_q10, t225, c_q10 * t224);
+        let t232 = fma(p.l9, t189, fma(-p.izz9, t133, fma(-t83, t89, t82 * t90)))
+            + fma(t8, t220, fma(c_q10, t225, s_q10 * t224));
+        let t233 = fma(-s_q9, t228, c_q9 * t227);
+        let t234 = t182 + t233;
+        let t235 = fma(
+            p.m8,
+            fma(t74, t78, t73 * t77) + t180,
+            fma(c_q9, t228, s_q9 * t227),
+        );
+        let t236 = t229 - t183;
+        let t237 = fma(p.l8, t183, fma(p.ixx8, t130, fma(-t73, t80, t72 * t81)))
+            + fma(-t7, t229, fma(-s_q9, t231, c_q9 * t230));
+        let t238 = fma(p.iyy8, t132, fma(-t74, t81, t73 * t79))
+            + fma(c_q9, t231, s_q9 * t230);
+        let t239 = fma(p.l8, t182, fma(-p.izz8, t133, fma(-t72, t79, t74 * t80)))
+            + fma(t7, t233, t232);
+        let t240 = fma(c_q8, t236, s_q8 * t235);
+        let t241 = t175 + t234;
+        let t242 = fma(
+            p.m7,
+            fma(t62, t68, t64 * t67) + t174,
+            fma(-s_q8, t236, c_q8 * t235),
+        );
+        let t243 = t240 - t176;
+        let t244 = fma(p.l7, t176, fma(p.ixx7, t130, fma(-t64, t70, t63 * t71)))
+            + fma(-t6, t240, t237);
+        let t245 = fma(p.iyy7, t131, fma(-t62, t71, t64 * t69))
+            + fma(-s_q8, t239, c_q8 * t238);
+        let t246 = fma(p.l7, t175, fma(-p.izz7, t129, fma(-t63, t69, t62 * t70)))
+            + fma(t6, t234, fma(c_q8, t239, s_q8 * t238));
+        let t247 = fma(-s_q7, t242, c_q7 * t241);
+        let t248 = t168 + t247;
+        let t249 = fma(
+            p.m6,
+            fma(t54, t58, t53 * t57) + t166,
+            fma(c_q7, t242, s_q7 * t241),
+        );
+        let t250 = t243 - t169;
+        let t251 = fma(p.l6, t169, fma(p.ixx6, t126, fma(-t53, t60, t52 * t61)))
+            + fma(-t5, t243, fma(-s_q7, t245, c_q7 * t244));
+        let t252 = fma(p.iyy6, t128, fma(-t54, t61, t53 * t59))
+            + fma(c_q7, t245, s_q7 * t244);
+        let t253 = fma(p.l6, t168, fma(-p.izz6, t129, fma(-t52, t59, t54 * t60)))
+            + fma(t5, t247, t246);
+        let t254 = fma(c_q6, t250, s_q6 * t249);
+        [
+            t127, t142, t146, t147, t148, t152, t154, t155, t160, t161, t162, t210, t218, t223,
+            t232, t237, t246, t248, t249, t250, t251, t252, t253, t254,
+        ]
+    };
+    let [t260, t265, t268, t269, t270, t271, t272, t273, t274, t275, t276, t277, t278,
+    t279, t280, t281, t282, t285, t286, t287, t288, t289, t290, t291, t292, t295, t296,
+    t297, t298, t299, t300, t301, t304, t305, t306, t307, t308, t311, t312, t313, t314,
+    t315, t318, t321, t322, t323, t324, t327, t328, t329, t330, t331, t334, t335, t336,
+    t337, t338, t341, t342, t343, t344, t345, t348, t349, t350, t351, t352, t353, t354,
+    t355, t356, t357, t358, t359, t360, t361, t362, t364, t365, t367, t368, t370, t371,
+    t373, t376, t377, t379, t380, t381, t382] = {
+        let t255 = t161 + t248;
+        let t256 = fma(
+            p.m5,
+            fma(t42, t48, t44 * t47) + t160,
+            fma(-s_q6, t250, c_q6 * t249),
+        );
+        let t257 = t254 - t162;
+        let t258 = fma(p.l5, t162, fma(p.ixx5, t126, fma(-t44, t50, t43 * t51)))
+            + fma(-t4, t254, t251);
+        let t259 = fma(p.iyy5, t127, fma(-t42, t51, t44 * t49))
+            + fma(-s_q6, t253, c_q6 * t252);
+        let t260 = fma(p.l5, t161, fma(-p.izz5, t125, fma(-t43, t49, t42 * t50)))
+            + fma(t4, t248, fma(c_q6, t253, s_q6 * t252));
+        let t261 = fma(-s_q5, t256, c_q5 * t255);
+        let t262 = t154 + t261;
+        let t263 = fma(
+            p.m4,
+            fma(t34, t38, t33 * t37) + t152,
+            fma(c_q5, t256, s_q5 * t255),
+        );
+        let t264 = t257 - t155;
+        let t265 = fma(p.l4, t155, fma(p.ixx4, t122, fma(-t33, t40, t32 * t41)))
+            + fma(-t3, t257, fma(-s_q5, t259, c_q5 * t258));
+        let t266 = fma(p.iyy4, t124, fma(-t34, t41, t33 * t39))
+            + fma(c_q5, t259, s_q5 * t258);
+        let t267 = fma(p.l4, t154, fma(-p.izz4, t125, fma(-t32, t39, t34 * t40)))
+            + fma(t3, t261, t260);
+        let t268 = fma(c_q4, t264, s_q4 * t263);
+        let t269 = fma(p.l3, t148, fma(p.ixx3, t122, fma(-t23, t30, t22 * t31)))
+            + fma(-t2, t268, t265);
+        let t270 = fma(p.iyy3, t123, fma(-t21, t31, t23 * t29))
+            + fma(-s_q4, t267, c_q4 * t266);
+        let t271 = fma(p.l3, t147, fma(-p.izz3, t15, fma(-t22, t29, t21 * t30)))
+            + fma(t2, t262, fma(c_q4, t267, s_q4 * t266));
+        let t272 = fma(
+            -s_q3,
+            fma(p.m3, fma(t21, t28, t23 * t27) + t146, fma(-s_q4, t264, c_q4 * t263)),
+            c_q3 * (t147 + t262),
+        );
+        let t273 = p.m2 * (p.l2 * p.l2);
+        let t274 = p.m3 * (p.l3 * p.l3);
+        let t275 = p.m4 * (p.l4 * p.l4);
+        let t276 = p.m5 * (p.l5 * p.l5);
+        let t277 = p.m6 * (p.l6 * p.l6);
+        let t278 = p.m7 * (p.l7 * p.l7);
+        let t279 = p.m8 * (p.l8 * p.l8);
+        let t280 = p.m9 * (p.l9 * p.l9);
+        let t281 = p.m10 * (p.l10 * p.l10);
+        let t282 = p.m11 * (p.l11 * p.l11);
+        let t283 = p.l12 * p.m12;
+        let t284 = p.m12 * (p.l12 * p.l12);
+        let t285 = p.ixx12 + t284;
+        let t286 = p.izz12 + t284;
+        let t287 = c_q12 * t283;
+        let t288 = s_q12 * t283;
+        let t289 = c_q12 * t286;
+        let t290 = t10 * t287;
+        let t291 = T::lit(2.0) * t290;
+        let t292 = p.m12 * (t10 * t10);
+        let t293 = p.m11 + p.m12;
+        let t294 = fma(p.l11, p.m11, fma(p.m12, t10, t287));
+        let t295 = p.ixx11 + t282 + (t285 + t291 + t292);
+        let t296 = s_q11 * t294;
+        let t297 = c_q11 * t294;
+        let t298 = s_q11 * t295;
+        let t299 = t9 * t297;
+        let t300 = T::lit(2.0) * t299;
+        let t301 = t293 * (t9 * t9);
+        let t302 = p.m10 + t293;
+        let t303 = fma(p.l10, p.m10, fma(t9, t293, t297));
+        let t304 = fma(-c_q10, t303, s_q10 * t288);
+        let t305 = fma(c_q10, t288, s_q10 * t303);
+        let t306 = t8 * t304;
+        let t307 = (-T::lit(2.0)) * t306;
+        let t308 = t302 * (t8 * t8);
+        let t309 = p.m9 + t302;
+        let t310 = fma(-p.l9, p.m9, fma(-t8, t302, t304));
+        let t311 = fma(-s_q9, t310, c_q9 * t296);
+        let t312 = fma(c_q9, t310, s_q9 * t296);
+        let t313 = t7 * t312;
+        let t314 = (-T::lit(2.0)) * t313;
+        let t315 = t309 * (t7 * t7);
+        let t316 = p.m8 + t309;
+        let t317 = fma(-p.l8, p.m8, fma(-t7, t309, t312));
+        let t318 = fma(s_q8, t305, c_q8 * t317);
+        let t319 = s_q8 * t317;
+        let t320 = c_q8 * t305;
+        let t321 = t319 - t320;
+        let t322 = t6 * t318;
+        let t323 = (-T::lit(2.0)) * t322;
+        let t324 = t316 * (t6 * t6);
+        let t325 = p.m7 + t316;
+        let t326 = fma(-p.l7, p.m7, fma(-t6, t316, t318));
+        let t327 = fma(-s_q7, t326, c_q7 * t311);
+        let t328 = fma(c_q7, t326, s_q7 * t311);
+        let t329 = t5 * t328;
+        let t330 = (-T::lit(2.0)) * t329;
+        let t331 = t325 * (t5 * t5);
+        let t332 = p.m6 + t325;
+        let t333 = fma(-p.l6, p.m6, fma(-t5, t325, t328));
+        let t334 = fma(-s_q6, t321, c_q6 * t333);
+        let t335 = fma(c_q6, t321, s_q6 * t333);
+        let t336 = t4 * t334;
+        let t337 = (-T::lit(2.0)) * t336;
+        let t338 = t332 * (t4 * t4);
+        let t339 = p.m5 + t332;
+        let t340 = fma(-p.l5, p.m5, fma(-t4, t332, t334));
+        let t341 = fma(-s_q5, t340, c_q5 * t327);
+        let t342 = fma(c_q5, t340, s_q5 * t327);
+        let t343 = t3 * t342;
+        let t344 = (-T::lit(2.0)) * t343;
+        let t345 = t339 * (t3 * t3);
+        let t346 = p.m4 + t339;
+        let t347 = fma(-p.l4, p.m4, fma(-t3, t339, t342));
+        let t348 = fma(-s_q4, t335, c_q4 * t347);
+        let t349 = fma(c_q4, t335, s_q4 * t347);
+        let t350 = t2 * t348;
+        let t351 = (-T::lit(2.0)) * t350;
+        let t352 = t346 * (t2 * t2);
+        let t353 = p.m3 + t346;
+        let t354 = fma(-p.l3, p.m3, fma(-t2, t346, t348));
+        let t355 = fma(c_q3, t354, s_q3 * t341);
+        let t356 = t1 * t355;
+        let t357 = (-T::lit(2.0)) * t356;
+        let t358 = t353 * (t1 * t1);
+        let t359 = s_q3 * t349;
+        let t360 = s_q4 * t341;
+        let t361 = fma(s_q3, c_q4 * t341, c_q3 * t342);
+        let t362 = s_q5 * t335;
+        let t363 = c_q5 * t335;
+        let t364 = fma(-s_q4, t363, c_q4 * t334);
+        let t365 = fma(s_q3, fma(s_q4, t334, c_q4 * t363), c_q3 * t362);
+        let t366 = c_q6 * t327;
+        let t367 = s_q6 * t327;
+        let t368 = fma(s_q5, t366, c_q5 * t328);
+        let t369 = fma(-s_q5, t328, c_q5 * t366);
+        let t370 = fma(c_q4, t367, s_q4 * t369);
+        let t371 = fma(s_q3, fma(-s_q4, t367, c_q4 * t369), c_q3 * t368);
+        let t372 = t320 - t319;
+        let t373 = s_q7 * t372;
+        let t374 = c_q7 * t372;
+        let t375 = fma(-s_q6, t318, c_q6 * t374);
+        let t376 = fma(c_q6, t318, s_q6 * t374);
+        let t377 = fma(s_q5, t375, c_q5 * t373);
+        let t378 = fma(-s_q5, t373, c_q5 * t375);
+        let t379 = fma(c_q4, t376, s_q4 * t378);
+        let t380 = fma(s_q3, fma(-s_q4, t376, c_q4 * t378), c_q3 * t377);
+        let t381 = c_q8 * t311;
+        let t382 = s_q8 * t311;
+        [
+            t260, t265, t268, t269, t270, t271, t272, t273, t274, t275, t276, t277, t278, t279,
+            t280, t281, t282, t285, t286, t287, t288, t289, t290, t291, t292, t295, t296, t297,
+            t298, t299, t300, t301, t304, t305, t306, t307, t308, t311, t312, t313, t314, t315,
+            t318, t321, t322, t323, t324, t327, t328, t329, t330, t331, t334, t335, t336, t337,
+            t338, t341, t342, t343, t344, t345, t348, t349, t350, t351, t352, t353, t354, t355,
+            t356, t357, t358, t359, t360, t361, t362, t364, t365, t367, t368, t370, t371, t373,
+            t376, t377, t379, t380, t381, t382,
+        ]
+    };
+    let [t383, t386, t387, t389, t390, t391, t394, t395, t398, t399, t401, t402, t404,
+    t405, t408, t409, t412, t413, t415, t416, t422, t427, t431, t437, t441, t447, t451,
+    t456, t458, t459, t461, t467, t468, t473, t477, t480, t485, t489, t490, t495, t499,
+    t502, t503, t504, t505, t506, t507, t508, t509, t510] = {
+        let t383 = fma(s_q7, t381, c_q7 * t312);
+        let t384 = fma(-s_q7, t312, c_q7 * t381);
+        let t385 = fma(-s_q6, t382, c_q6 * t384);
+        let t386 = fma(c_q6, t382, s_q6 * t384);
+        let t387 = fma(s_q5, t385, c_q5 * t383);
+        let t388 = fma(-s_q5, t383, c_q5 * t385);
+        let t389 = fma(c_q4, t386, s_q4 * t388);
+        let t390 = fma(s_q3, fma(-s_q4, t386, c_q4 * t388), c_q3 * t387);
+        let t391 = s_q9 * t305;
+        let t392 = c_q9 * t305;
+        let t393 = fma(-s_q8, t304, c_q8 * t392);
+        let t394 = fma(c_q8, t304, s_q8 * t392);
+        let t395 = fma(s_q7, t393, c_q7 * t391);
+        let t396 = fma(-s_q7, t391, c_q7 * t393);
+        let t397 = fma(-s_q6, t394, c_q6 * t396);
+        let t398 = fma(c_q6, t394, s_q6 * t396);
+        let t399 = fma(s_q5, t397, c_q5 * t395);
+        let t400 = fma(-s_q5, t395, c_q5 * t397);
+        let t401 = fma(c_q4, t398, s_q4 * t400);
+        let t402 = fma(s_q3, fma(-s_q4, t398, c_q4 * t400), c_q3 * t399);
+        let t403 = c_q10 * t296;
+        let t404 = s_q10 * t296;
+        let t405 = fma(-s_q9, t403, c_q9 * t297);
+        let t406 = fma(c_q9, t403, s_q9 * t297);
+        let t407 = fma(-s_q8, t404, c_q8 * t406);
+        let t408 = fma(c_q8, t404, s_q8 * t406);
+        let t409 = fma(-s_q7, t407, c_q7 * t405);
+        let t410 = fma(c_q7, t407, s_q7 * t405);
+        let t411 = fma(-s_q6, t408, c_q6 * t410);
+        let t412 = fma(c_q6, t408, s_q6 * t410);
+        let t413 = fma(-s_q5, t411, c_q5 * t409);
+        let t414 = fma(c_q5, t411, s_q5 * t409);
+        let t415 = fma(c_q4, t412, s_q4 * t414);
+        let t416 = fma(-s_q3, fma(-s_q4, t412, c_q4 * t414), c_q3 * t413);
+        let t417 = t285 + t290;
+        let t418 = s_q11 * t288;
+        let t419 = c_q11 * t288;
+        let t420 = s_q11 * t417;
+        let t421 = t9 * t418;
+        let t422 = fma(t9, t287, c_q11 * t417);
+        let t423 = fma(s_q10, t287, c_q10 * t419);
+        let t424 = fma(-c_q10, t287, s_q10 * t419);
+        let t425 = fma(s_q10, t421, c_q10 * t420);
+        let t426 = fma(-t8, t424, t422);
+        let t427 = fma(-t8, t418, fma(-c_q10, t421, s_q10 * t420));
+        let t428 = fma(s_q9, t423, c_q9 * t418);
+        let t429 = fma(-s_q9, t418, c_q9 * t423);
+        let t430 = fma(c_q9, t425, s_q9 * t426);
+        let t431 = fma(-t7, t424, fma(-s_q9, t425, c_q9 * t426));
+        let t432 = fma(-t7, t428, t427);
+        let t433 = fma(-s_q8, t424, c_q8 * t429);
+        let t434 = fma(c_q8, t424, s_q8 * t429);
+        let t435 = fma(-s_q8, t432, c_q8 * t430);
+        let t436 = fma(-t6, t434, t431);
+        let t437 = fma(-t6, t428, fma(c_q8, t432, s_q8 * t430));
+        let t438 = fma(s_q7, t433, c_q7 * t428);
+        let t439 = fma(-s_q7, t428, c_q7 * t433);
+        let t440 = fma(c_q7, t435, s_q7 * t436);
+        let t441 = fma(-t5, t434, fma(-s_q7, t435, c_q7 * t436));
+        let t442 = fma(-t5, t438, t437);
+        let t443 = fma(-s_q6, t434, c_q6 * t439);
+        let t444 = fma(c_q6, t434, s_q6 * t439);
+        let t445 = fma(-s_q6, t442, c_q6 * t440);
+        let t446 = fma(-t4, t444, t441);
+        let t447 = fma(-t4, t438, fma(c_q6, t442, s_q6 * t440));
+        let t448 = fma(s_q5, t443, c_q5 * t438);
+        let t449 = fma(-s_q5, t438, c_q5 * t443);
+        let t450 = fma(c_q5, t445, s_q5 * t446);
+        let t451 = fma(-t3, t444, fma(-s_q5, t445, c_q5 * t446));
+        let t452 = fma(-t3, t448, t447);
+        let t453 = fma(c_q4, t444, s_q4 * t449);
+        let t454 = fma(-s_q4, t452, c_q4 * t450);
+        let t455 = fma(-t2, t453, t451);
+        let t456 = fma(-t2, t448, fma(c_q4, t452, s_q4 * t450));
+        let t457 = fma(s_q3, fma(-s_q4, t444, c_q4 * t449), c_q3 * t448);
+        let t458 = fma(-t1, t453, fma(-s_q3, t454, c_q3 * t455));
+        let t459 = fma(
+            -t0, t457,
+            fma(c_q2, fma(-t1, t457, t456), s_q2 * fma(c_q3, t454, s_q3 * t455)),
+        );
+        let t460 = p.iyy11
+            + (t291
+                + (fma(c_q12, c_q12 * p.iyy12, s_q12 * (s_q12 * t286)) - (t290 + t290)));
+        let t461 = p.ixx10 + t281
+            + (t301 + (t300 + fma(s_q11, s_q11 * t460, c_q11 * (c_q11 * t295))));
+        let t462 = p.ixx9 + t280 + (t308 + (t307 + t461));
+        let t463 = c_q11 * t460;
+        let t464 = fma(t9, t296, fma(-s_q11, t463, c_q11 * t298));
+        let t465 = s_q12 * p.iyy12;
+        let t466 = fma(-t10, t288, fma(-s_q12, t289, c_q12 * t465));
+        let t467 = s_q11 * t466;
+        let t468 = fma(s_q10, t467, c_q10 * t464);
+        let t469 = fma(t8, t296, t468);
+        let t470 = s_q9 * t469;
+        let t471 = c_q9 * t469;
+        let t472 = p.iyy10 + (t300 + (fma(c_q11, t463, s_q11 * t298) - (t299 + t299)));
+        let t473 = c_q11 * t466;
+        let t474 = fma(-t9, t288, t473);
+        let t475 = s_q10 * t474;
+        let t476 = c_q10 * t474;
+        let t477 = p.izz11 + t282 + (t292 + (t291 + fma(s_q12, t465, c_q12 * t289)));
+        let t478 = p.izz10 + t281 + (t301 + (t300 + t477));
+        let t479 = p.iyy9
+            + (t307
+                + (t306 + t306
+                    + fma(
+                        -s_q10,
+                        fma(-s_q10, t478, t476),
+                        c_q10 * fma(c_q10, t472, -t475),
+                    )));
+        let t480 = p.ixx8 + t279
+            + (t315
+                + (t314
+                    + fma(
+                        -s_q9,
+                        fma(-s_q9, t479, t471),
+                        c_q9 * fma(c_q9, t462, -t470),
+                    )));
+        let t481 = p.ixx7 + t278 + (t324 + (t323 + t480));
+        let t482 = fma(s_q9, t462, t471);
+        let t483 = fma(c_q9, t479, t470);
+        let t484 = fma(t7, t311, fma(-s_q9, t483, c_q9 * t482));
+        let t485 = fma(-c_q10, t467, s_q10 * t464);
+        let t486 = fma(s_q10, t472, t476);
+        let t487 = fma(c_q10, t478, t475);
+        let t488 = fma(-t8, t305, fma(-s_q10, t487, c_q10 * t486));
+        let t489 = fma(-s_q9, t488, c_q9 * t485);
+        let t490 = fma(-s_q8, t489, c_q8 * t484);
+        let t491 = fma(t6, t311, t490);
+        let t492 = s_q7 * t491;
+        let t493 = c_q7 * t491;
+        let t494 = p.iyy8 + (t314 + (t313 + t313 + fma(c_q9, t483, s_q9 * t482)));
+        let t495 = fma(c_q9, t488, s_q9 * t485);
+        let t496 = fma(-t7, t305, t495);
+        let t497 = s_q8 * t496;
+        let t498 = c_q8 * t496;
+        let t499 = p.izz9 + t280 + (t308 + (t307 + fma(c_q10, t487, s_q10 * t486)));
+        let t500 = p.izz8 + t279 + (t315 + (t314 + t499));
+        let t501 = p.iyy7
+            + (t323
+                + (t322 + t322
+                    + fma(
+                        -s_q8,
+                        fma(-s_q8, t500, t498),
+                        c_q8 * fma(c_q8, t494, -t497),
+                    )));
+        let t502 = p.ixx6 + t277
+            + (t331
+                + (t330
+                    + fma(
+                        -s_q7,
+                        fma(-s_q7, t501, t493),
+                        c_q7 * fma(c_q7, t481, -t492),
+                    )));
+        let t503 = p.ixx5 + t276 + (t338 + (t337 + t502));
+        let t504 = fma(s_q7, t481, t493);
+        let t505 = fma(c_q7, t501, t492);
+        let t506 = fma(t5, t327, fma(-s_q7, t505, c_q7 * t504));
+        let t507 = fma(c_q8, t489, s_q8 * t484);
+        let t508 = fma(s_q8, t494, t498);
+        let t509 = fma(c_q8, t500, t497);
+        let t510 = fma(t6, t321, fma(-s_q8, t509, c_q8 * t508));
+        [
+            t383, t386, t387, t389, t390, t391, t394, t395, t398, t399, t401, t402, t404, t405,
+            t408, t409, t412, t413, t415, t416, t422, t427, t431, t437, t441, t447, t451, t456,
+            t458, t459, t461, t467, t468, t473, t477, t480, t485, t489, t490, t495, t499, t502,
+            t503, t504, t505, t506, t507, t508, t509, t510,
+        ]
+    };
+    let [t511, t521, t524, t525, t529, t533, t534, t536, t537, t538, t544, t546, t547,
+    t548, t553, t554, t555, t556, t557, t558, t559, t560, t562, t563, t564, t566, t567,
+    t570, t571, t572, t576, t577, t579, t581, t582, t583, t585, t590, t591, t593, t595,
+    t596, t597, t601, t604, t607, t608, t610, t612, t613, t614, t616, t621, t624, t627,
+    t628, t630, t632, t633, t634, t635, t636, t637, t638] = {
+        let t511 = fma(-s_q7, t510, c_q7 * t507);
+        let t512 = fma(-s_q6, t511, c_q6 * t506);
+        let t513 = fma(t4, t327, t512);
+        let t514 = s_q5 * t513;
+        let t515 = c_q5 * t513;
+        let t516 = p.iyy6 + (t330 + (t329 + t329 + fma(c_q7, t505, s_q7 * t504)));
+        let t517 = fma(c_q7, t510, s_q7 * t507);
+        let t518 = fma(t5, t321, t517);
+        let t519 = s_q6 * t518;
+        let t520 = c_q6 * t518;
+        let t521 = p.izz7 + t278 + (t324 + (t323 + fma(c_q8, t509, s_q8 * t508)));
+        let t522 = p.izz6 + t277 + (t331 + (t330 + t521));
+        let t523 = p.iyy5
+            + (t337
+                + (t336 + t336
+                    + fma(
+                        -s_q6,
+                        fma(-s_q6, t522, t520),
+                        c_q6 * fma(c_q6, t516, -t519),
+                    )));
+        let t524 = p.ixx4 + t275
+            + (t345
+                + (t344
+                    + fma(
+                        -s_q5,
+                        fma(-s_q5, t523, t515),
+                        c_q5 * fma(c_q5, t503, -t514),
+                    )));
+        let t525 = p.ixx3 + t274 + (t352 + (t351 + t524));
+        let t526 = fma(s_q5, t503, t515);
+        let t527 = fma(c_q5, t523, t514);
+        let t528 = fma(t3, t341, fma(-s_q5, t527, c_q5 * t526));
+        let t529 = fma(c_q6, t511, s_q6 * t506);
+        let t530 = fma(s_q6, t516, t520);
+        let t531 = fma(c_q6, t522, t519);
+        let t532 = fma(t4, t335, fma(-s_q6, t531, c_q6 * t530));
+        let t533 = fma(-s_q5, t532, c_q5 * t529);
+        let t534 = fma(-s_q4, t533, c_q4 * t528);
+        let t535 = fma(t2, t341, t534);
+        let t536 = c_q3 * t535;
+        let t537 = fma(s_q3, t525, t536);
+        let t538 = s_q3 * t535;
+        let t539 = p.iyy4 + (t344 + (t343 + t343 + fma(c_q5, t527, s_q5 * t526)));
+        let t540 = fma(c_q5, t532, s_q5 * t529);
+        let t541 = fma(t3, t335, t540);
+        let t542 = s_q4 * t541;
+        let t543 = c_q4 * t541;
+        let t544 = p.izz5 + t276 + (t338 + (t337 + fma(c_q6, t531, s_q6 * t530)));
+        let t545 = p.izz4 + t275 + (t345 + (t344 + t544));
+        let t546 = p.iyy3
+            + (t351
+                + (t350 + t350
+                    + fma(
+                        -s_q4,
+                        fma(-s_q4, t545, t543),
+                        c_q4 * fma(c_q4, t539, -t542),
+                    )));
+        let t547 = fma(c_q3, t546, t538);
+        let t548 = fma(c_q4, t533, s_q4 * t528);
+        let t549 = fma(s_q4, t539, t543);
+        let t550 = fma(c_q4, t545, t542);
+        let t551 = fma(t2, t349, fma(-s_q4, t550, c_q4 * t549));
+        let t552 = fma(c_q3, t551, s_q3 * t548);
+        let t553 = fma(t1, t349, t552);
+        let t554 = p.izz3 + t274 + (t352 + (t351 + fma(c_q4, t550, s_q4 * t549)));
+        let t555 = fma(-s_q3, t551, c_q3 * t548);
+        let t556 = fma(
+            c_q2, t555,
+            s_q2 * fma(t1, fma(-s_q3, t354, c_q3 * t341), fma(-s_q3, t547, c_q3 * t537)),
+        );
+        let t557 = fma(-t0, t355, fma(c_q2, t554 - t356, s_q2 * t552));
+        let t558 = t524 - t350;
+        let t559 = fma(
+            t0, t359,
+            fma(c_q2, fma(t1, t359, t548), s_q2 * fma(c_q3, t534, s_q3 * t558)),
+        );
+        let t560 = fma(-t2, t360, t533);
+        let t561 = t544 - t343;
+        let t562 = fma(-s_q4, t561, c_q4 * t540);
+        let t563 = fma(-t2, t342, fma(c_q4, t561, s_q4 * t540));
+        let t564 = fma(
+            -t0, t361,
+            fma(c_q2, fma(-t1, t361, t563), s_q2 * fma(c_q3, t562, s_q3 * t560)),
+        );
+        let t565 = t502 - t336;
+        let t566 = fma(-t3, t334, fma(-s_q5, t512, c_q5 * t565));
+        let t567 = fma(-t2, t364, t566);
+        let t568 = fma(c_q5, t512, s_q5 * t565);
+        let t569 = fma(t3, t362, t529);
+        let t570 = fma(-s_q4, t569, c_q4 * t568);
+        let t571 = fma(t2, t362, fma(c_q4, t569, s_q4 * t568));
+        let t572 = fma(
+            t0, t365,
+            fma(c_q2, fma(t1, t365, t571), s_q2 * fma(c_q3, t570, s_q3 * t567)),
+        );
+        let t573 = fma(-t4, t367, t511);
+        let t574 = t521 - t329;
+        let t575 = fma(-s_q6, t574, c_q6 * t517);
+        let t576 = fma(-t3, t367, fma(-s_q5, t575, c_q5 * t573));
+        let t577 = fma(-t2, t370, t576);
+        let t578 = fma(c_q5, t575, s_q5 * t573);
+        let t579 = fma(-t4, t328, fma(c_q6, t574, s_q6 * t517));
+        let t580 = fma(-t3, t368, t579);
+        let t581 = fma(-s_q4, t580, c_q4 * t578);
+        let t582 = fma(-t2, t368, fma(c_q4, t580, s_q4 * t578));
+        let t583 = fma(
+            -t0, t371,
+            fma(c_q2, fma(-t1, t371, t582), s_q2 * fma(c_q3, t581, s_q3 * t577)),
+        );
+        let t584 = t480 - t322;
+        let t585 = fma(-t5, t318, fma(-s_q7, t490, c_q7 * t584));
+        let t586 = fma(-t4, t376, t585);
+        let t587 = fma(c_q7, t490, s_q7 * t584);
+        let t588 = fma(-t5, t373, t507);
+        let t589 = fma(-s_q6, t588, c_q6 * t587);
+        let t590 = fma(-t3, t376, fma(-s_q5, t589, c_q5 * t586));
+        let t591 = fma(-t2, t379, t590);
+        let t592 = fma(c_q5, t589, s_q5 * t586);
+        let t593 = fma(-t4, t373, fma(c_q6, t588, s_q6 * t587));
+        let t594 = fma(-t3, t377, t593);
+        let t595 = fma(-s_q4, t594, c_q4 * t592);
+        let t596 = fma(-t2, t377, fma(c_q4, t594, s_q4 * t592));
+        let t597 = fma(
+            -t0, t380,
+            fma(c_q2, fma(-t1, t380, t596), s_q2 * fma(c_q3, t595, s_q3 * t591)),
+        );
+        let t598 = fma(-t6, t382, t489);
+        let t599 = t499 - t313;
+        let t600 = fma(-s_q8, t599, c_q8 * t495);
+        let t601 = fma(-t5, t382, fma(-s_q7, t600, c_q7 * t598));
+        let t602 = fma(-t4, t386, t601);
+        let t603 = fma(c_q7, t600, s_q7 * t598);
+        let t604 = fma(-t6, t312, fma(c_q8, t599, s_q8 * t495));
+        let t605 = fma(-t5, t383, t604);
+        let t606 = fma(-s_q6, t605, c_q6 * t603);
+        let t607 = fma(-t3, t386, fma(-s_q5, t606, c_q5 * t602));
+        let t608 = fma(-t2, t389, t607);
+        let t609 = fma(c_q5, t606, s_q5 * t602);
+        let t610 = fma(-t4, t383, fma(c_q6, t605, s_q6 * t603));
+        let t611 = fma(-t3, t387, t610);
+        let t612 = fma(-s_q4, t611, c_q4 * t609);
+        let t613 = fma(-t2, t387, fma(c_q4, t611, s_q4 * t609));
+        let t614 = fma(
+            -t0, t390,
+            fma(c_q2, fma(-t1, t390, t613), s_q2 * fma(c_q3, t612, s_q3 * t608)),
+        );
+        let t615 = t461 - t306;
+        let t616 = fma(-t7, t304, fma(-s_q9, t468, c_q9 * t615));
+        let t617 = fma(-t6, t394, t616);
+        let t618 = fma(c_q9, t468, s_q9 * t615);
+        let t619 = fma(-t7, t391, t485);
+        let t620 = fma(-s_q8, t619, c_q8 * t618);
+        let t621 = fma(-t5, t394, fma(-s_q7, t620, c_q7 * t617));
+        let t622 = fma(-t4, t398, t621);
+        let t623 = fma(c_q7, t620, s_q7 * t617);
+        let t624 = fma(-t6, t391, fma(c_q8, t619, s_q8 * t618));
+        let t625 = fma(-t5, t395, t624);
+        let t626 = fma(-s_q6, t625, c_q6 * t623);
+        let t627 = fma(-t3, t398, fma(-s_q5, t626, c_q5 * t622));
+        let t628 = fma(-t2, t401, t627);
+        let t629 = fma(c_q5, t626, s_q5 * t622);
+        let t630 = fma(-t4, t395, fma(c_q6, t625, s_q6 * t623));
+        let t631 = fma(-t3, t399, t630);
+        let t632 = fma(-s_q4, t631, c_q4 * t629);
+        let t633 = fma(-t2, t399, fma(c_q4, t631, s_q4 * t629));
+        let t634 = fma(
+            -t0, t402,
+            fma(c_q2, fma(-t1, t402, t633), s_q2 * fma(c_q3, t632, s_q3 * t628)),
+        );
+        let t635 = t299 + t477;
+        let t636 = fma(-s_q10, t635, c_q10 * t473);
+        let t637 = fma(t8, t404, t467);
+        let t638 = fma(-s_q9, t637, c_q9 * t636);
+        [
+            t511, t521, t524, t525, t529, t533, t534, t536, t537, t538, t544, t546, t547, t548,
+            t553, t554, t555, t556, t557, t558, t559, t560, t562, t563, t564, t566, t567, t570,
+            t571, t572, t576, t577, t579, t581, t582, t583, t585, t590, t591, t593, t595, t596,
+            t597, t601, t604, t607, t608, t610, t612, t613, t614, t616, t621, t624, t627, t628,
+            t630, t632, t633, t634, t635, t636, t637, t638,
+        ]
+    };
+    let [t639, t645, t651, t656, t657, t658, t659, t660, t661, t662, t663, t664, t665,
+    t666, t667, t668, t669] = {
+        let t639 = fma(t8, t297, fma(c_q10, t635, s_q10 * t473));
+        let t640 = fma(t7, t405, t639);
+        let t641 = fma(-s_q8, t640, c_q8 * t638);
+        let t642 = fma(t7, t404, fma(s_q9, t636, c_q9 * t637));
+        let t643 = fma(t6, t408, t642);
+        let t644 = fma(-s_q7, t643, c_q7 * t641);
+        let t645 = fma(t6, t405, fma(c_q8, t640, s_q8 * t638));
+        let t646 = fma(t5, t409, t645);
+        let t647 = fma(-s_q6, t646, c_q6 * t644);
+        let t648 = fma(t5, t408, fma(s_q7, t641, c_q7 * t643));
+        let t649 = fma(t4, t412, t648);
+        let t650 = fma(-s_q5, t649, c_q5 * t647);
+        let t651 = fma(t4, t409, fma(c_q6, t646, s_q6 * t644));
+        let t652 = fma(t3, t413, t651);
+        let t653 = fma(-s_q4, t652, c_q4 * t650);
+        let t654 = fma(t3, t412, fma(s_q5, t647, c_q5 * t649));
+        let t655 = fma(t2, t415, t654);
+        let t656 = fma(t2, t413, fma(c_q4, t652, s_q4 * t650));
+        let t657 = fma(
+            t0, t416,
+            fma(c_q2, fma(t1, t416, t656), s_q2 * fma(-s_q3, t655, c_q3 * t653)),
+        );
+        let t658 = fma(-t1, t348, fma(-s_q3, t534, c_q3 * t558));
+        let t659 = fma(-t1, t360, fma(-s_q3, t562, c_q3 * t560));
+        let t660 = fma(-t1, t364, fma(-s_q3, t570, c_q3 * t567));
+        let t661 = fma(-t1, t370, fma(-s_q3, t581, c_q3 * t577));
+        let t662 = fma(-t1, t379, fma(-s_q3, t595, c_q3 * t591));
+        let t663 = fma(-t1, t389, fma(-s_q3, t612, c_q3 * t608));
+        let t664 = fma(-t1, t401, fma(-s_q3, t632, c_q3 * t628));
+        let t665 = -fma(t1, t415, fma(s_q3, t653, c_q3 * t655));
+        let t666 = -t654;
+        let t667 = -t648;
+        let t668 = -t642;
+        let t669 = -t467;
+        [
+            t639, t645, t651, t656, t657, t658, t659, t660, t661, t662, t663, t664, t665, t666,
+            t667, t668, t669,
+        ]
+    };
+    (
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    fma(p.m1, p.l1 * p.l1, p.izz1)
+                        + fma(
+                            p.m2 + t353,
+                            t0 * t0,
+                            fma(
+                                -T::lit(2.0),
+                                t0
+                                    * fma(
+                                        -s_q2, t349,
+                                        c_q2 * fma(-p.l2, p.m2, fma(-t1, t353, t355)),
+                                    ),
+                                fma(
+                                    c_q2,
+                                    fma(
+                                        c_q2,
+                                        p.izz2 + t273 + (t358 + (t357 + t554)),
+                                        s_q2 * t553,
+                                    ),
+                                    s_q2
+                                        * fma(
+                                            c_q2, t553,
+                                            s_q2
+                                                * (p.iyy2
+                                                    + (t357 + (t356 + t356 + fma(c_q3, t547, s_q3 * t537)))),
+                                        ),
+                                ),
+                            ),
+                        ),
+                    t556, t557, t559, t564, t572, t583, t597, t614, t634, t657, t459,
+                ],
+                [
+                    t556,
+                    p.ixx2 + t273
+                        + (t358
+                            + (t357
+                                + fma(
+                                    -s_q3,
+                                    fma(-s_q3, t546, t536),
+                                    c_q3 * fma(c_q3, t525, -t538),
+                                ))),
+                    t555, t658, t659, t660, t661, t662, t663, t664, t665, t458,
+                ],
+                [t557, t555, t554, t548, t563, t571, t582, t596, t613, t633, t656, t456],
+                [t559, t658, t548, t524, t533, t566, t576, t590, t607, t627, t666, t451],
+                [t564, t659, t563, t533, t544, t529, t579, t593, t610, t630, t651, t447],
+                [t572, t660, t571, t566, t529, t502, t511, t585, t601, t621, t667, t441],
+                [t583, t661, t582, t576, t579, t511, t521, t507, t604, t624, t645, t437],
+                [t597, t662, t596, t590, t593, t585, t507, t480, t489, t616, t668, t431],
+                [t614, t663, t613, t607, t610, t601, t604, t489, t499, t485, t639, t427],
+                [t634, t664, t633, t627, t630, t621, t624, t616, t485, t461, t669, t422],
+                [t657, t665, t656, t666, t651, t667, t645, t668, t639, t669, t477, zero],
+                [t459, t458, t456, t451, t447, t441, t437, t431, t427, t422, zero, t285],
+            ]),
+        ),
+        nalgebra::SVector::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    fma(
+                        p.l1,
+                        p.m1 * t11,
+                        fma(
+                            t0,
+                            t142 + t272,
+                            fma(
+                                c_q2,
+                                fma(
+                                    p.l2, t142,
+                                    fma(-p.izz2, t15, fma(-t12, t18, dq2 * t19)),
+                                ) + fma(t1, t272, t271),
+                                s_q2
+                                    * (fma(p.iyy2, t14, fma(-dq2, t20, t13 * t18))
+                                        + fma(c_q3, t270, s_q3 * t269)),
+                            ),
+                        ),
+                    ),
+                    fma(
+                        p.l2,
+                        p.m2 * fma(t12, p.l2 * t13, t17),
+                        fma(-t13, t19, t12 * t20),
+                    ) + fma(-t1, t268 - t148, fma(-s_q3, t270, c_q3 * t269)),
+                    t271, t265, t260, t251, t246, t237, t232, t223, t218, t210,
+                ],
+            ]),
+        ),
+    )
+}
 /// The stacked coupling matrix C(q) = ∂u/∂q̇ of all bodies, in body order (Eq. 3 and 7).
 ///
 /// Cost: 1078 additions, 1529 multiplications, 0 divisions, 12 sin_cos calls (2619 operations). Built from the structured form.
@@ -19423,7 +20437,7 @@ pub fn forward_dynamics<T: crate::Real>(
 /// The operation count of every straight-line function (additions, multiplications, divisions and
 /// sin_cos calls after common-subexpression elimination), as in each function's documentation, and how
 /// many of those operations are sin_cos calls (each gives a sine and a cosine).
-pub const OPERATION_COUNTS: [(&str, usize, usize); 28] = [
+pub const OPERATION_COUNTS: [(&str, usize, usize); 29] = [
     ("mass_matrix", 1315, 11),
     ("gravity", 226, 12),
     ("input_matrix", 0, 0),
@@ -19432,6 +20446,7 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 28] = [
     ("inverse_dynamics", 1071, 12),
     ("mass_matrix_bias_gravity", 2423, 12),
     ("mass_matrix_and_rhs", 2346, 12),
+    ("mass_matrix_and_nonlinear_effects", 2334, 12),
     ("coupling_matrix", 2619, 12),
     ("kinetic_energy", 1110, 12),
     ("potential_energy", 137, 12),

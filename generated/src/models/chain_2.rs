@@ -425,6 +425,73 @@ pub fn mass_matrix_and_rhs<T: crate::Number>(
         ),
     )
 }
+/// M(q) and the nonlinear effects h(q, q̇) + g(q) in one call, with their shared work done once: the outputs of Pinocchio's `crba` and `nonLinearEffects`, for computed-torque control (τ = M v + h + g).
+///
+/// Cost: 16 additions, 42 multiplications, 0 divisions, 2 sin_cos calls (60 operations). Built from the expanded form (168 with the structured form, 72 with the recursive form).
+#[inline]
+pub fn mass_matrix_and_nonlinear_effects<T: crate::Number>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+) -> (nalgebra::SMatrix<T, DOF, DOF>, nalgebra::SVector<T, DOF>) {
+    let [[q1, q2]] = q.data.0;
+    let [[dq1, dq2]] = qd.data.0;
+    let fma = T::fmuladd;
+    let zero = T::lit(0.0);
+    let ([s_q2, s_q1], [c_q2, c_q1]) = crate::sin_cos_array([q2, q1]);
+    let t0 = p.l1 * p.l1;
+    let t1 = p.m2 * (p.l2 * p.l2);
+    let t2 = t1 + p.izz2 - p.iyy2;
+    let t3 = dq1 * dq1;
+    (
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    fma(
+                        c_q2 * c_q2,
+                        t2,
+                        fma(
+                            T::lit(4.0),
+                            c_q2 * p.m2 * p.l1 * p.l2,
+                            fma(T::lit(4.0), p.m2 * t0, p.m1 * t0) + p.iyy2 + p.izz1,
+                        ),
+                    ),
+                    zero,
+                ],
+                [zero, t1 + p.ixx2],
+            ]),
+        ),
+        nalgebra::SVector::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    fma(
+                        -T::lit(4.0),
+                        s_q2 * dq1 * dq2 * p.m2 * p.l1 * p.l2,
+                        fma(
+                            T::lit(2.0),
+                            s_q2 * c_q2 * dq1 * dq2 * (p.iyy2 - t1 - p.izz2),
+                            fma(
+                                s_q1 * c_q2 * p.m2 * p.l2,
+                                p.g,
+                                s_q1 * p.l1 * p.g * fma(T::lit(2.0), p.m2, p.m1),
+                            ),
+                        ),
+                    ),
+                    s_q2
+                        * fma(
+                            c_q2 * t3,
+                            t2,
+                            fma(
+                                T::lit(2.0),
+                                p.m2 * p.l1 * p.l2 * t3,
+                                c_q1 * p.m2 * p.l2 * p.g,
+                            ),
+                        ),
+                ],
+            ]),
+        ),
+    )
+}
 /// The stacked coupling matrix C(q) = ∂u/∂q̇ of all bodies, in body order (Eq. 3 and 7).
 ///
 /// Cost: 1 additions, 10 multiplications, 0 divisions, 2 sin_cos calls (13 operations). Built from the expanded form (23 with the structured form).
@@ -913,7 +980,7 @@ pub fn forward_dynamics<T: crate::Real>(
 /// The operation count of every straight-line function (additions, multiplications, divisions and
 /// sin_cos calls after common-subexpression elimination), as in each function's documentation, and how
 /// many of those operations are sin_cos calls (each gives a sine and a cosine).
-pub const OPERATION_COUNTS: [(&str, usize, usize); 17] = [
+pub const OPERATION_COUNTS: [(&str, usize, usize); 18] = [
     ("mass_matrix", 21, 1),
     ("gravity", 14, 2),
     ("input_matrix", 0, 0),
@@ -922,6 +989,7 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 17] = [
     ("inverse_dynamics", 65, 2),
     ("mass_matrix_bias_gravity", 49, 2),
     ("mass_matrix_and_rhs", 53, 2),
+    ("mass_matrix_and_nonlinear_effects", 60, 2),
     ("coupling_matrix", 13, 2),
     ("kinetic_energy", 29, 1),
     ("potential_energy", 10, 2),

@@ -1025,6 +1025,193 @@ pub fn mass_matrix_and_rhs<T: crate::Number>(
         ),
     )
 }
+/// M(q) and the nonlinear effects h(q, q̇) + g(q) in one call, with their shared work done once: the outputs of Pinocchio's `crba` and `nonLinearEffects`, for computed-torque control (τ = M v + h + g).
+///
+/// Cost: 150 additions, 219 multiplications, 0 divisions, 4 sin_cos calls (373 operations). Built from the recursive form (1412 with the expanded form, 938 with the structured form).
+#[inline]
+pub fn mass_matrix_and_nonlinear_effects<T: crate::Number>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+) -> (nalgebra::SMatrix<T, DOF, DOF>, nalgebra::SVector<T, DOF>) {
+    let [[q1, q2, q3, q4]] = q.data.0;
+    let [[dq1, dq2, dq3, dq4]] = qd.data.0;
+    let fma = T::fmuladd;
+    let zero = T::lit(0.0);
+    let ([s_q1, s_q2, s_q3, s_q4], [c_q1, c_q2, c_q3, c_q4]) = crate::sin_cos_array([
+        q1, q2, q3, q4,
+    ]);
+    let t0 = p.l1 + p.l1;
+    let t1 = p.l2 + p.l2;
+    let t2 = p.l3 + p.l3;
+    let t3 = s_q1 * p.g;
+    let t4 = dq1 * s_q2;
+    let t5 = dq1 * c_q2;
+    let t6 = dq2 * t5;
+    let t7 = dq2 * t4;
+    let t8 = fma(dq1, dq1 * t0, c_q1 * p.g);
+    let t9 = s_q2 * t8;
+    let t10 = dq2 * p.ixx2;
+    let t11 = p.iyy2 * t4;
+    let t12 = p.izz2 * t5;
+    let t13 = fma(s_q3, t4, dq2 * c_q3);
+    let t14 = fma(-dq2, s_q3, c_q3 * t4);
+    let t15 = dq3 + t5;
+    let t16 = t1 * t5;
+    let t17 = dq2 * t1;
+    let t18 = fma(c_q2, t8, fma(dq2, t17, t5 * t16));
+    let t19 = p.l3 * t15;
+    let t20 = p.l3 * t13;
+    let t21 = p.ixx3 * t13;
+    let t22 = p.iyy3 * t14;
+    let t23 = p.izz3 * t15;
+    let t24 = fma(s_q4, t15, c_q4 * t14);
+    let t25 = fma(-s_q4, t14, c_q4 * t15);
+    let t26 = dq4 + t13;
+    let t27 = t2 * t15;
+    let t28 = t2 * t13;
+    let t29 = p.l4 * t25;
+    let t30 = p.l4 * t26;
+    let t31 = p.ixx4 * t26;
+    let t32 = p.iyy4 * t24;
+    let t33 = p.izz4 * t25;
+    let t34 = fma(s_q3, t6, dq3 * t14);
+    let t35 = fma(-dq3, t13, c_q3 * t6);
+    let t36 = fma(dq4, t24, fma(c_q4, t7, s_q4 * t35));
+    let t37 = fma(
+        p.iyy4,
+        fma(dq4, t25, fma(-s_q4, t7, c_q4 * t35)),
+        fma(-t26, t33, t25 * t31),
+    );
+    let t38 = p.m2 * fma(-t4, dq2 * p.l2, fma(-p.l2, t7, t3));
+    let t39 = fma(-t4, t17, fma(-t1, t7, t3));
+    let t40 = fma(t4, t16, t9);
+    let t41 = fma(c_q3, t39, s_q3 * t18);
+    let t42 = fma(-s_q3, t39, c_q3 * t18);
+    let t43 = p.m3 * fma(-t14, t20, fma(-p.l3, t7, t41));
+    let t44 = p.m3 * fma(t14, t19, fma(p.l3, t34, t40));
+    let t45 = fma(t13, t28, t15 * t27) + t42;
+    let t46 = fma(t14, t27, fma(t2, t34, t40));
+    let t47 = p.m4 * fma(-t24, t30, fma(-p.l4, t36, fma(-t14, t28, fma(-t2, t7, t41))));
+    let t48 = p.m4 * (fma(t26, t30, t25 * t29) + fma(-s_q4, t46, c_q4 * t45));
+    let t49 = p.m4 * fma(t24, t29, fma(p.l4, t34, fma(c_q4, t46, s_q4 * t45)));
+    let t50 = fma(p.l4, t49, fma(p.ixx4, t34, fma(-t25, t32, t24 * t33)));
+    let t51 = fma(p.l4, t47, fma(-p.izz4, t36, fma(-t24, t31, t26 * t32)));
+    let t52 = fma(-c_q4, t49, s_q4 * t48);
+    let t53 = fma(p.l3, t44, fma(p.ixx3, t34, fma(-t15, t22, t14 * t23)))
+        + fma(-t2, t52, t50);
+    let t54 = fma(p.iyy3, t35, fma(-t13, t23, t15 * t21)) + fma(-s_q4, t51, c_q4 * t37);
+    let t55 = fma(p.l3, t43, fma(-p.izz3, t7, fma(-t14, t21, t13 * t22)))
+        + fma(t2, t47, fma(c_q4, t51, s_q4 * t37));
+    let t56 = fma(
+        -s_q3,
+        fma(p.m3, fma(t13, t20, t15 * t19) + t42, fma(s_q4, t49, c_q4 * t48)),
+        c_q3 * (t43 + t47),
+    );
+    let t57 = p.m2 * (p.l2 * p.l2);
+    let t58 = p.m3 * (p.l3 * p.l3);
+    let t59 = p.l4 * p.m4;
+    let t60 = p.m4 * (p.l4 * p.l4);
+    let t61 = p.ixx4 + t60;
+    let t62 = p.izz4 + t60;
+    let t63 = c_q4 * t59;
+    let t64 = s_q4 * t59;
+    let t65 = c_q4 * t62;
+    let t66 = t2 * t63;
+    let t67 = T::lit(2.0) * t66;
+    let t68 = p.m4 * (t2 * t2);
+    let t69 = p.m3 + p.m4;
+    let t70 = fma(p.l3, p.m3, fma(p.m4, t2, t63));
+    let t71 = p.ixx3 + t58 + (t61 + t67 + t68);
+    let t72 = c_q3 * t70;
+    let t73 = s_q3 * t71;
+    let t74 = t1 * t72;
+    let t75 = T::lit(2.0) * t74;
+    let t76 = t69 * (t1 * t1);
+    let t77 = t61 + t66;
+    let t78 = s_q3 * t64;
+    let t79 = fma(t1, t63, c_q3 * t77);
+    let t80 = fma(-t0, t78, fma(-c_q2, t1 * t78, s_q2 * (s_q3 * t77)));
+    let t81 = p.iyy3
+        + (t67 + (fma(c_q4, c_q4 * p.iyy4, s_q4 * (s_q4 * t62)) - (t66 + t66)));
+    let t82 = c_q3 * t81;
+    let t83 = s_q4 * p.iyy4;
+    let t84 = fma(-t2, t64, fma(-s_q4, t65, c_q4 * t83));
+    let t85 = c_q3 * t84;
+    let t86 = fma(-t1, t64, t85);
+    let t87 = p.izz3 + t58 + (t68 + (t67 + fma(s_q4, t83, c_q4 * t65)));
+    let t88 = s_q3 * t84;
+    let t89 = fma(-c_q2, t88, s_q2 * fma(t1, s_q3 * t70, fma(-s_q3, t82, c_q3 * t73)));
+    let t90 = fma(t0, t72, fma(c_q2, t74 + t87, s_q2 * t85));
+    let t91 = -t88;
+    (
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    fma(p.m1, p.l1 * p.l1, p.izz1)
+                        + fma(
+                            p.m2 + t69,
+                            t0 * t0,
+                            fma(
+                                -T::lit(2.0),
+                                t0
+                                    * fma(
+                                        -c_q2,
+                                        fma(p.l2, p.m2, fma(t1, t69, t72)),
+                                        s_q2 * t64,
+                                    ),
+                                fma(
+                                    c_q2,
+                                    fma(c_q2, p.izz2 + t57 + (t76 + (t75 + t87)), s_q2 * t86),
+                                    s_q2
+                                        * fma(
+                                            c_q2, t86,
+                                            s_q2
+                                                * (p.iyy2
+                                                    + (t75 + (fma(c_q3, t82, s_q3 * t73) - (t74 + t74)))),
+                                        ),
+                                ),
+                            ),
+                        ),
+                    t89, t90, t80,
+                ],
+                [
+                    t89,
+                    p.ixx2 + t57
+                        + (t76 + (t75 + fma(s_q3, s_q3 * t81, c_q3 * (c_q3 * t71)))),
+                    t91, t79,
+                ],
+                [t90, t91, t87, zero],
+                [t80, t79, zero, t61],
+            ]),
+        ),
+        nalgebra::SVector::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    fma(
+                        p.l1,
+                        p.m1 * t3,
+                        fma(
+                            t0,
+                            t38 + t56,
+                            fma(
+                                c_q2,
+                                fma(p.l2, t38, fma(-p.izz2, t7, fma(-t4, t10, dq2 * t11)))
+                                    + fma(t1, t56, t55),
+                                s_q2
+                                    * (fma(p.iyy2, t6, fma(-dq2, t12, t5 * t10))
+                                        + fma(c_q3, t54, s_q3 * t53)),
+                            ),
+                        ),
+                    ),
+                    fma(p.l2, p.m2 * fma(t4, p.l2 * t5, t9), fma(-t5, t11, t4 * t12))
+                        + fma(-t1, t52 - t44, fma(-s_q3, t54, c_q3 * t53)),
+                    t55, t50,
+                ],
+            ]),
+        ),
+    )
+}
 /// The stacked coupling matrix C(q) = ∂u/∂q̇ of all bodies, in body order (Eq. 3 and 7).
 ///
 /// Cost: 42 additions, 110 multiplications, 0 divisions, 4 sin_cos calls (156 operations). Built from the expanded form (187 with the structured form).
@@ -3073,7 +3260,7 @@ pub fn forward_dynamics<T: crate::Real>(
 /// The operation count of every straight-line function (additions, multiplications, divisions and
 /// sin_cos calls after common-subexpression elimination), as in each function's documentation, and how
 /// many of those operations are sin_cos calls (each gives a sine and a cosine).
-pub const OPERATION_COUNTS: [(&str, usize, usize); 19] = [
+pub const OPERATION_COUNTS: [(&str, usize, usize); 20] = [
     ("mass_matrix", 138, 3),
     ("gravity", 50, 4),
     ("input_matrix", 0, 0),
@@ -3082,6 +3269,7 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 19] = [
     ("inverse_dynamics", 263, 4),
     ("mass_matrix_bias_gravity", 390, 4),
     ("mass_matrix_and_rhs", 377, 4),
+    ("mass_matrix_and_nonlinear_effects", 373, 4),
     ("coupling_matrix", 156, 4),
     ("kinetic_energy", 270, 4),
     ("potential_energy", 33, 4),

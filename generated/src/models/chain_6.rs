@@ -1656,6 +1656,338 @@ pub fn mass_matrix_and_rhs<T: crate::Number>(
         ),
     )
 }
+/// M(q) and the nonlinear effects h(q, q̇) + g(q) in one call, with their shared work done once: the outputs of Pinocchio's `crba` and `nonLinearEffects`, for computed-torque control (τ = M v + h + g).
+///
+/// Cost: 320 additions, 441 multiplications, 0 divisions, 6 sin_cos calls (767 operations). Built from the recursive form (2196 with the structured form).
+#[inline]
+pub fn mass_matrix_and_nonlinear_effects<T: crate::Number>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+) -> (nalgebra::SMatrix<T, DOF, DOF>, nalgebra::SVector<T, DOF>) {
+    let [[q1, q2, q3, q4, q5, q6]] = q.data.0;
+    let [[dq1, dq2, dq3, dq4, dq5, dq6]] = qd.data.0;
+    let fma = T::fmuladd;
+    let zero = T::lit(0.0);
+    let ([s_q1, s_q2, s_q3, s_q4, s_q5, s_q6], [c_q1, c_q2, c_q3, c_q4, c_q5, c_q6]) = crate::sin_cos_array([
+        q1, q2, q3, q4, q5, q6,
+    ]);
+    let t0 = p.l1 + p.l1;
+    let t1 = p.l2 + p.l2;
+    let t2 = p.l3 + p.l3;
+    let t3 = p.l4 + p.l4;
+    let t4 = p.l5 + p.l5;
+    let t5 = s_q1 * p.g;
+    let t6 = dq1 * s_q2;
+    let t7 = dq1 * c_q2;
+    let t8 = dq2 * t7;
+    let t9 = dq2 * t6;
+    let t10 = fma(dq1, dq1 * t0, c_q1 * p.g);
+    let t11 = s_q2 * t10;
+    let t12 = dq2 * p.ixx2;
+    let t13 = p.iyy2 * t6;
+    let t14 = p.izz2 * t7;
+    let t15 = fma(s_q3, t6, dq2 * c_q3);
+    let t16 = fma(-dq2, s_q3, c_q3 * t6);
+    let t17 = dq3 + t7;
+    let t18 = t1 * t7;
+    let t19 = dq2 * t1;
+    let t20 = fma(c_q2, t10, fma(dq2, t19, t7 * t18));
+    let t21 = p.l3 * t17;
+    let t22 = p.l3 * t15;
+    let t23 = p.ixx3 * t15;
+    let t24 = p.iyy3 * t16;
+    let t25 = p.izz3 * t17;
+    let t26 = fma(s_q4, t17, c_q4 * t16);
+    let t27 = fma(-s_q4, t16, c_q4 * t17);
+    let t28 = dq4 + t15;
+    let t29 = t2 * t17;
+    let t30 = t2 * t15;
+    let t31 = p.l4 * t27;
+    let t32 = p.l4 * t28;
+    let t33 = p.ixx4 * t28;
+    let t34 = p.iyy4 * t26;
+    let t35 = p.izz4 * t27;
+    let t36 = fma(s_q5, t26, c_q5 * t28);
+    let t37 = fma(-s_q5, t28, c_q5 * t26);
+    let t38 = dq5 + t27;
+    let t39 = t3 * t27;
+    let t40 = t3 * t28;
+    let t41 = p.l5 * t38;
+    let t42 = p.l5 * t36;
+    let t43 = p.ixx5 * t36;
+    let t44 = p.iyy5 * t37;
+    let t45 = p.izz5 * t38;
+    let t46 = fma(s_q6, t38, c_q6 * t37);
+    let t47 = fma(-s_q6, t37, c_q6 * t38);
+    let t48 = dq6 + t36;
+    let t49 = t4 * t38;
+    let t50 = t4 * t36;
+    let t51 = p.l6 * t47;
+    let t52 = p.l6 * t48;
+    let t53 = p.ixx6 * t48;
+    let t54 = p.iyy6 * t46;
+    let t55 = p.izz6 * t47;
+    let t56 = fma(s_q3, t8, dq3 * t16);
+    let t57 = fma(-dq3, t15, c_q3 * t8);
+    let t58 = fma(dq4, t27, fma(-s_q4, t9, c_q4 * t57));
+    let t59 = fma(dq4, t26, fma(c_q4, t9, s_q4 * t57));
+    let t60 = fma(dq5, t37, fma(s_q5, t58, c_q5 * t56));
+    let t61 = fma(-dq5, t36, fma(-s_q5, t56, c_q5 * t58));
+    let t62 = fma(dq6, t46, fma(c_q6, t59, s_q6 * t61));
+    let t63 = fma(
+        p.iyy6,
+        fma(dq6, t47, fma(-s_q6, t59, c_q6 * t61)),
+        fma(-t48, t55, t47 * t53),
+    );
+    let t64 = p.m2 * fma(-t6, dq2 * p.l2, fma(-p.l2, t9, t5));
+    let t65 = fma(-t6, t19, fma(-t1, t9, t5));
+    let t66 = fma(t6, t18, t11);
+    let t67 = fma(c_q3, t65, s_q3 * t20);
+    let t68 = fma(-s_q3, t65, c_q3 * t20);
+    let t69 = p.m3 * fma(-t16, t22, fma(-p.l3, t9, t67));
+    let t70 = p.m3 * fma(t16, t21, fma(p.l3, t56, t66));
+    let t71 = fma(-t16, t30, fma(-t2, t9, t67));
+    let t72 = fma(t15, t30, t17 * t29) + t68;
+    let t73 = fma(t16, t29, fma(t2, t56, t66));
+    let t74 = fma(-s_q4, t73, c_q4 * t72);
+    let t75 = fma(c_q4, t73, s_q4 * t72);
+    let t76 = p.m4 * fma(-t26, t32, fma(-p.l4, t59, t71));
+    let t77 = p.m4 * fma(t26, t31, fma(p.l4, t56, t75));
+    let t78 = fma(-t26, t40, fma(-t3, t59, t71));
+    let t79 = fma(t28, t40, t27 * t39) + t74;
+    let t80 = fma(t26, t39, fma(t3, t56, t75));
+    let t81 = fma(s_q5, t79, c_q5 * t78);
+    let t82 = fma(-s_q5, t78, c_q5 * t79);
+    let t83 = p.m5 * fma(-t37, t42, fma(-p.l5, t59, t81));
+    let t84 = p.m5 * fma(t37, t41, fma(p.l5, t60, t80));
+    let t85 = fma(t36, t50, t38 * t49) + t82;
+    let t86 = fma(t37, t49, fma(t4, t60, t80));
+    let t87 = p.m6 * fma(-t46, t52, fma(-p.l6, t62, fma(-t37, t50, fma(-t4, t59, t81))));
+    let t88 = p.m6 * (fma(t48, t52, t47 * t51) + fma(-s_q6, t86, c_q6 * t85));
+    let t89 = p.m6 * fma(t46, t51, fma(p.l6, t60, fma(c_q6, t86, s_q6 * t85)));
+    let t90 = fma(p.l6, t89, fma(p.ixx6, t60, fma(-t47, t54, t46 * t55)));
+    let t91 = fma(p.l6, t87, fma(-p.izz6, t62, fma(-t46, t53, t48 * t54)));
+    let t92 = fma(-c_q6, t89, s_q6 * t88);
+    let t93 = t83 + t87;
+    let t94 = fma(p.m5, fma(t36, t42, t38 * t41) + t82, fma(s_q6, t89, c_q6 * t88));
+    let t95 = t92 - t84;
+    let t96 = fma(p.l5, t84, fma(p.ixx5, t60, fma(-t38, t44, t37 * t45)))
+        + fma(-t4, t92, t90);
+    let t97 = fma(p.iyy5, t61, fma(-t36, t45, t38 * t43)) + fma(-s_q6, t91, c_q6 * t63);
+    let t98 = fma(p.l5, t83, fma(-p.izz5, t59, fma(-t37, t43, t36 * t44)))
+        + fma(t4, t87, fma(c_q6, t91, s_q6 * t63));
+    let t99 = fma(-s_q5, t94, c_q5 * t93);
+    let t100 = t76 + t99;
+    let t101 = fma(p.m4, fma(t28, t32, t27 * t31) + t74, fma(c_q5, t94, s_q5 * t93));
+    let t102 = t95 - t77;
+    let t103 = fma(p.l4, t77, fma(p.ixx4, t56, fma(-t27, t34, t26 * t35)))
+        + fma(-t3, t95, fma(-s_q5, t97, c_q5 * t96));
+    let t104 = fma(p.iyy4, t58, fma(-t28, t35, t27 * t33)) + fma(c_q5, t97, s_q5 * t96);
+    let t105 = fma(p.l4, t76, fma(-p.izz4, t59, fma(-t26, t33, t28 * t34)))
+        + fma(t3, t99, t98);
+    let t106 = fma(c_q4, t102, s_q4 * t101);
+    let t107 = fma(p.l3, t70, fma(p.ixx3, t56, fma(-t17, t24, t16 * t25)))
+        + fma(-t2, t106, t103);
+    let t108 = fma(p.iyy3, t57, fma(-t15, t25, t17 * t23))
+        + fma(-s_q4, t105, c_q4 * t104);
+    let t109 = fma(p.l3, t69, fma(-p.izz3, t9, fma(-t16, t23, t15 * t24)))
+        + fma(t2, t100, fma(c_q4, t105, s_q4 * t104));
+    let t110 = fma(
+        -s_q3,
+        fma(p.m3, fma(t15, t22, t17 * t21) + t68, fma(-s_q4, t102, c_q4 * t101)),
+        c_q3 * (t69 + t100),
+    );
+    let t111 = p.m2 * (p.l2 * p.l2);
+    let t112 = p.m3 * (p.l3 * p.l3);
+    let t113 = p.m4 * (p.l4 * p.l4);
+    let t114 = p.m5 * (p.l5 * p.l5);
+    let t115 = p.l6 * p.m6;
+    let t116 = p.m6 * (p.l6 * p.l6);
+    let t117 = p.ixx6 + t116;
+    let t118 = p.izz6 + t116;
+    let t119 = c_q6 * t115;
+    let t120 = s_q6 * t115;
+    let t121 = c_q6 * t118;
+    let t122 = t4 * t119;
+    let t123 = T::lit(2.0) * t122;
+    let t124 = p.m6 * (t4 * t4);
+    let t125 = p.m5 + p.m6;
+    let t126 = fma(p.l5, p.m5, fma(p.m6, t4, t119));
+    let t127 = p.ixx5 + t114 + (t117 + t123 + t124);
+    let t128 = s_q5 * t126;
+    let t129 = c_q5 * t126;
+    let t130 = s_q5 * t127;
+    let t131 = t3 * t129;
+    let t132 = T::lit(2.0) * t131;
+    let t133 = t125 * (t3 * t3);
+    let t134 = p.m4 + t125;
+    let t135 = fma(p.l4, p.m4, fma(t3, t125, t129));
+    let t136 = fma(-c_q4, t135, s_q4 * t120);
+    let t137 = fma(c_q4, t120, s_q4 * t135);
+    let t138 = t2 * t136;
+    let t139 = (-T::lit(2.0)) * t138;
+    let t140 = t134 * (t2 * t2);
+    let t141 = p.m3 + t134;
+    let t142 = fma(-p.l3, p.m3, fma(-t2, t134, t136));
+    let t143 = fma(c_q3, t142, s_q3 * t128);
+    let t144 = t1 * t143;
+    let t145 = (-T::lit(2.0)) * t144;
+    let t146 = t141 * (t1 * t1);
+    let t147 = s_q3 * t137;
+    let t148 = s_q4 * t128;
+    let t149 = fma(-s_q3, c_q4 * t128, c_q3 * t129);
+    let t150 = t117 + t122;
+    let t151 = s_q5 * t120;
+    let t152 = c_q5 * t120;
+    let t153 = s_q5 * t150;
+    let t154 = t3 * t151;
+    let t155 = fma(t3, t119, c_q5 * t150);
+    let t156 = fma(-c_q4, t119, s_q4 * t152);
+    let t157 = fma(s_q4, t154, c_q4 * t153);
+    let t158 = fma(-t2, t156, t155);
+    let t159 = fma(-t2, t151, fma(-c_q4, t154, s_q4 * t153));
+    let t160 = fma(s_q3, fma(s_q4, t119, c_q4 * t152), c_q3 * t151);
+    let t161 = fma(-t1, t156, fma(-s_q3, t157, c_q3 * t158));
+    let t162 = fma(
+        -t0, t160,
+        fma(c_q2, fma(-t1, t160, t159), s_q2 * fma(c_q3, t157, s_q3 * t158)),
+    );
+    let t163 = p.iyy5
+        + (t123 + (fma(c_q6, c_q6 * p.iyy6, s_q6 * (s_q6 * t118)) - (t122 + t122)));
+    let t164 = p.ixx4 + t113
+        + (t133 + (t132 + fma(s_q5, s_q5 * t163, c_q5 * (c_q5 * t127))));
+    let t165 = p.ixx3 + t112 + (t140 + (t139 + t164));
+    let t166 = c_q5 * t163;
+    let t167 = fma(t3, t128, fma(-s_q5, t166, c_q5 * t130));
+    let t168 = s_q6 * p.iyy6;
+    let t169 = fma(-t4, t120, fma(-s_q6, t121, c_q6 * t168));
+    let t170 = s_q5 * t169;
+    let t171 = fma(s_q4, t170, c_q4 * t167);
+    let t172 = fma(t2, t128, t171);
+    let t173 = c_q3 * t172;
+    let t174 = fma(s_q3, t165, t173);
+    let t175 = s_q3 * t172;
+    let t176 = p.iyy4 + (t132 + (fma(c_q5, t166, s_q5 * t130) - (t131 + t131)));
+    let t177 = c_q5 * t169;
+    let t178 = fma(-t3, t120, t177);
+    let t179 = s_q4 * t178;
+    let t180 = c_q4 * t178;
+    let t181 = p.izz5 + t114 + (t124 + (t123 + fma(s_q6, t168, c_q6 * t121)));
+    let t182 = p.izz4 + t113 + (t133 + (t132 + t181));
+    let t183 = p.iyy3
+        + (t139
+            + (t138 + t138
+                + fma(-s_q4, fma(-s_q4, t182, t180), c_q4 * fma(c_q4, t176, -t179))));
+    let t184 = fma(c_q3, t183, t175);
+    let t185 = fma(-c_q4, t170, s_q4 * t167);
+    let t186 = fma(s_q4, t176, t180);
+    let t187 = fma(c_q4, t182, t179);
+    let t188 = fma(-t2, t137, fma(-s_q4, t187, c_q4 * t186));
+    let t189 = fma(c_q3, t188, s_q3 * t185);
+    let t190 = fma(-t1, t137, t189);
+    let t191 = p.izz3 + t112 + (t140 + (t139 + fma(c_q4, t187, s_q4 * t186)));
+    let t192 = fma(-s_q3, t188, c_q3 * t185);
+    let t193 = fma(
+        c_q2, t192,
+        s_q2 * fma(t1, fma(-s_q3, t142, c_q3 * t128), fma(-s_q3, t184, c_q3 * t174)),
+    );
+    let t194 = fma(-t0, t143, fma(c_q2, t191 - t144, s_q2 * t189));
+    let t195 = t164 - t138;
+    let t196 = fma(
+        -t0, t147,
+        fma(c_q2, fma(-t1, t147, t185), s_q2 * fma(c_q3, t171, s_q3 * t195)),
+    );
+    let t197 = t131 + t181;
+    let t198 = fma(-s_q4, t197, c_q4 * t177);
+    let t199 = fma(t2, t148, t170);
+    let t200 = fma(t2, t129, fma(c_q4, t197, s_q4 * t177));
+    let t201 = fma(
+        t0, t149,
+        fma(c_q2, fma(t1, t149, t200), s_q2 * fma(-s_q3, t199, c_q3 * t198)),
+    );
+    let t202 = fma(-t1, t136, fma(-s_q3, t171, c_q3 * t195));
+    let t203 = -fma(t1, t148, fma(s_q3, t198, c_q3 * t199));
+    let t204 = -t170;
+    (
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    fma(p.m1, p.l1 * p.l1, p.izz1)
+                        + fma(
+                            p.m2 + t141,
+                            t0 * t0,
+                            fma(
+                                -T::lit(2.0),
+                                t0
+                                    * fma(
+                                        s_q2, t137,
+                                        c_q2 * fma(-p.l2, p.m2, fma(-t1, t141, t143)),
+                                    ),
+                                fma(
+                                    c_q2,
+                                    fma(
+                                        c_q2,
+                                        p.izz2 + t111 + (t146 + (t145 + t191)),
+                                        s_q2 * t190,
+                                    ),
+                                    s_q2
+                                        * fma(
+                                            c_q2, t190,
+                                            s_q2
+                                                * (p.iyy2
+                                                    + (t145 + (t144 + t144 + fma(c_q3, t184, s_q3 * t174)))),
+                                        ),
+                                ),
+                            ),
+                        ),
+                    t193, t194, t196, t201, t162,
+                ],
+                [
+                    t193,
+                    p.ixx2 + t111
+                        + (t146
+                            + (t145
+                                + fma(
+                                    -s_q3,
+                                    fma(-s_q3, t183, t173),
+                                    c_q3 * fma(c_q3, t165, -t175),
+                                ))),
+                    t192, t202, t203, t161,
+                ],
+                [t194, t192, t191, t185, t200, t159],
+                [t196, t202, t185, t164, t204, t155],
+                [t201, t203, t200, t204, t181, zero],
+                [t162, t161, t159, t155, zero, t117],
+            ]),
+        ),
+        nalgebra::SVector::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    fma(
+                        p.l1,
+                        p.m1 * t5,
+                        fma(
+                            t0,
+                            t64 + t110,
+                            fma(
+                                c_q2,
+                                fma(p.l2, t64, fma(-p.izz2, t9, fma(-t6, t12, dq2 * t13)))
+                                    + fma(t1, t110, t109),
+                                s_q2
+                                    * (fma(p.iyy2, t8, fma(-dq2, t14, t7 * t12))
+                                        + fma(c_q3, t108, s_q3 * t107)),
+                            ),
+                        ),
+                    ),
+                    fma(p.l2, p.m2 * fma(t6, p.l2 * t7, t11), fma(-t7, t13, t6 * t14))
+                        + fma(-t1, t106 - t70, fma(-s_q3, t108, c_q3 * t107)),
+                    t109, t103, t98, t90,
+                ],
+            ]),
+        ),
+    )
+}
 /// The stacked coupling matrix C(q) = ∂u/∂q̇ of all bodies, in body order (Eq. 3 and 7).
 ///
 /// Cost: 214 additions, 317 multiplications, 0 divisions, 6 sin_cos calls (537 operations). Built from the structured form.
@@ -6155,7 +6487,7 @@ pub fn forward_dynamics<T: crate::Real>(
 /// The operation count of every straight-line function (additions, multiplications, divisions and
 /// sin_cos calls after common-subexpression elimination), as in each function's documentation, and how
 /// many of those operations are sin_cos calls (each gives a sine and a cosine).
-pub const OPERATION_COUNTS: [(&str, usize, usize); 21] = [
+pub const OPERATION_COUNTS: [(&str, usize, usize); 22] = [
     ("mass_matrix", 336, 5),
     ("gravity", 94, 6),
     ("input_matrix", 0, 0),
@@ -6164,6 +6496,7 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 21] = [
     ("inverse_dynamics", 465, 6),
     ("mass_matrix_bias_gravity", 802, 6),
     ("mass_matrix_and_rhs", 773, 6),
+    ("mass_matrix_and_nonlinear_effects", 767, 6),
     ("coupling_matrix", 537, 6),
     ("kinetic_energy", 480, 6),
     ("potential_energy", 59, 6),

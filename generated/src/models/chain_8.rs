@@ -2533,6 +2533,569 @@ pub fn mass_matrix_and_rhs<T: crate::Number>(
         ),
     )
 }
+/// M(q) and the nonlinear effects h(q, q̇) + g(q) in one call, with their shared work done once: the outputs of Pinocchio's `crba` and `nonLinearEffects`, for computed-torque control (τ = M v + h + g).
+///
+/// Cost: 515 additions, 703 multiplications, 0 divisions, 8 sin_cos calls (1226 operations). Built from the recursive form (4006 with the structured form).
+#[inline]
+pub fn mass_matrix_and_nonlinear_effects<T: crate::Number>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+) -> (nalgebra::SMatrix<T, DOF, DOF>, nalgebra::SVector<T, DOF>) {
+    let [[q1, q2, q3, q4, q5, q6, q7, q8]] = q.data.0;
+    let [[dq1, dq2, dq3, dq4, dq5, dq6, dq7, dq8]] = qd.data.0;
+    let fma = T::fmuladd;
+    let zero = T::lit(0.0);
+    let [s_q2, s_q3, s_q4, s_q5, s_q6, s_q7, s_q8, c_q2, c_q3, c_q4, c_q5, c_q6, c_q7,
+    c_q8, t0, t1, t2, t3, t4, t5, t6, t7, t8, t9, t10, t11, t13, t14, t15, t16, t17, t18,
+    t19, t23, t24, t25, t26, t27, t28, t29, t30, t33, t34, t35, t36, t37, t38, t39, t40,
+    t43, t44, t45, t46, t47, t48, t49, t50, t53, t54, t55, t56, t57, t58, t59, t60, t63,
+    t64, t65, t66, t67, t68, t69, t70, t72, t73, t74, t75, t76, t77, t78, t79, t80, t81,
+    t82, t83, t84, t85, t86, t87, t88, t89, t90, t94, t95, t96, t100, t102, t103, t108,
+    t109, t110, t114, t116, t117, t121, t122, t123, t124, t125, t126] = {
+        let (
+            [s_q1,
+            s_q2, s_q3, s_q4, s_q5, s_q6, s_q7, s_q8,
+            ],
+            [c_q1,
+            c_q2, c_q3, c_q4, c_q5, c_q6, c_q7, c_q8,
+            ],
+        ) = crate::sin_cos_array([q1, q2, q3, q4, q5, q6, q7, q8]);
+        let t0 = p.l1 + p.l1;
+        let t1 = p.l2 + p.l2;
+        let t2 = p.l3 + p.l3;
+        let t3 = p.l4 + p.l4;
+        let t4 = p.l5 + p.l5;
+        let t5 = p.l6 + p.l6;
+        let t6 = p.l7 + p.l7;
+        let t7 = s_q1 * p.g;
+        let t8 = dq1 * s_q2;
+        let t9 = dq1 * c_q2;
+        let t10 = dq2 * t9;
+        let t11 = dq2 * t8;
+        let t12 = fma(dq1, dq1 * t0, c_q1 * p.g);
+        let t13 = s_q2 * t12;
+        let t14 = dq2 * p.ixx2;
+        let t15 = p.iyy2 * t8;
+        let t16 = p.izz2 * t9;
+        let t17 = fma(s_q3, t8, dq2 * c_q3);
+        let t18 = fma(-dq2, s_q3, c_q3 * t8);
+        let t19 = dq3 + t9;
+        let t20 = t1 * t9;
+        let t21 = dq2 * t1;
+        let t22 = fma(c_q2, t12, fma(dq2, t21, t9 * t20));
+        let t23 = p.l3 * t19;
+        let t24 = p.l3 * t17;
+        let t25 = p.ixx3 * t17;
+        let t26 = p.iyy3 * t18;
+        let t27 = p.izz3 * t19;
+        let t28 = fma(s_q4, t19, c_q4 * t18);
+        let t29 = fma(-s_q4, t18, c_q4 * t19);
+        let t30 = dq4 + t17;
+        let t31 = t2 * t19;
+        let t32 = t2 * t17;
+        let t33 = p.l4 * t29;
+        let t34 = p.l4 * t30;
+        let t35 = p.ixx4 * t30;
+        let t36 = p.iyy4 * t28;
+        let t37 = p.izz4 * t29;
+        let t38 = fma(s_q5, t28, c_q5 * t30);
+        let t39 = fma(-s_q5, t30, c_q5 * t28);
+        let t40 = dq5 + t29;
+        let t41 = t3 * t29;
+        let t42 = t3 * t30;
+        let t43 = p.l5 * t40;
+        let t44 = p.l5 * t38;
+        let t45 = p.ixx5 * t38;
+        let t46 = p.iyy5 * t39;
+        let t47 = p.izz5 * t40;
+        let t48 = fma(s_q6, t40, c_q6 * t39);
+        let t49 = fma(-s_q6, t39, c_q6 * t40);
+        let t50 = dq6 + t38;
+        let t51 = t4 * t40;
+        let t52 = t4 * t38;
+        let t53 = p.l6 * t49;
+        let t54 = p.l6 * t50;
+        let t55 = p.ixx6 * t50;
+        let t56 = p.iyy6 * t48;
+        let t57 = p.izz6 * t49;
+        let t58 = fma(s_q7, t48, c_q7 * t50);
+        let t59 = fma(-s_q7, t50, c_q7 * t48);
+        let t60 = dq7 + t49;
+        let t61 = t5 * t49;
+        let t62 = t5 * t50;
+        let t63 = p.l7 * t60;
+        let t64 = p.l7 * t58;
+        let t65 = p.ixx7 * t58;
+        let t66 = p.iyy7 * t59;
+        let t67 = p.izz7 * t60;
+        let t68 = fma(s_q8, t60, c_q8 * t59);
+        let t69 = fma(-s_q8, t59, c_q8 * t60);
+        let t70 = dq8 + t58;
+        let t71 = t6 * t60;
+        let t72 = t6 * t58;
+        let t73 = p.l8 * t69;
+        let t74 = p.l8 * t70;
+        let t75 = p.ixx8 * t70;
+        let t76 = p.iyy8 * t68;
+        let t77 = p.izz8 * t69;
+        let t78 = fma(s_q3, t10, dq3 * t18);
+        let t79 = fma(-dq3, t17, c_q3 * t10);
+        let t80 = fma(dq4, t29, fma(-s_q4, t11, c_q4 * t79));
+        let t81 = fma(dq4, t28, fma(c_q4, t11, s_q4 * t79));
+        let t82 = fma(dq5, t39, fma(s_q5, t80, c_q5 * t78));
+        let t83 = fma(-dq5, t38, fma(-s_q5, t78, c_q5 * t80));
+        let t84 = fma(dq6, t49, fma(-s_q6, t81, c_q6 * t83));
+        let t85 = fma(dq6, t48, fma(c_q6, t81, s_q6 * t83));
+        let t86 = fma(dq7, t59, fma(s_q7, t84, c_q7 * t82));
+        let t87 = fma(-dq7, t58, fma(-s_q7, t82, c_q7 * t84));
+        let t88 = fma(dq8, t68, fma(c_q8, t85, s_q8 * t87));
+        let t89 = fma(
+            p.iyy8,
+            fma(dq8, t69, fma(-s_q8, t85, c_q8 * t87)),
+            fma(-t70, t77, t69 * t75),
+        );
+        let t90 = p.m2 * fma(-t8, dq2 * p.l2, fma(-p.l2, t11, t7));
+        let t91 = fma(-t8, t21, fma(-t1, t11, t7));
+        let t92 = fma(t8, t20, t13);
+        let t93 = fma(c_q3, t91, s_q3 * t22);
+        let t94 = fma(-s_q3, t91, c_q3 * t22);
+        let t95 = p.m3 * fma(-t18, t24, fma(-p.l3, t11, t93));
+        let t96 = p.m3 * fma(t18, t23, fma(p.l3, t78, t92));
+        let t97 = fma(-t18, t32, fma(-t2, t11, t93));
+        let t98 = fma(t17, t32, t19 * t31) + t94;
+        let t99 = fma(t18, t31, fma(t2, t78, t92));
+        let t100 = fma(-s_q4, t99, c_q4 * t98);
+        let t101 = fma(c_q4, t99, s_q4 * t98);
+        let t102 = p.m4 * fma(-t28, t34, fma(-p.l4, t81, t97));
+        let t103 = p.m4 * fma(t28, t33, fma(p.l4, t78, t101));
+        let t104 = fma(-t28, t42, fma(-t3, t81, t97));
+        let t105 = fma(t30, t42, t29 * t41) + t100;
+        let t106 = fma(t28, t41, fma(t3, t78, t101));
+        let t107 = fma(s_q5, t105, c_q5 * t104);
+        let t108 = fma(-s_q5, t104, c_q5 * t105);
+        let t109 = p.m5 * fma(-t39, t44, fma(-p.l5, t81, t107));
+        let t110 = p.m5 * fma(t39, t43, fma(p.l5, t82, t106));
+        let t111 = fma(-t39, t52, fma(-t4, t81, t107));
+        let t112 = fma(t38, t52, t40 * t51) + t108;
+        let t113 = fma(t39, t51, fma(t4, t82, t106));
+        let t114 = fma(-s_q6, t113, c_q6 * t112);
+        let t115 = fma(c_q6, t113, s_q6 * t112);
+        let t116 = p.m6 * fma(-t48, t54, fma(-p.l6, t85, t111));
+        let t117 = p.m6 * fma(t48, t53, fma(p.l6, t82, t115));
+        let t118 = fma(-t48, t62, fma(-t5, t85, t111));
+        let t119 = fma(t50, t62, t49 * t61) + t114;
+        let t120 = fma(t48, t61, fma(t5, t82, t115));
+        let t121 = fma(s_q7, t119, c_q7 * t118);
+        let t122 = fma(-s_q7, t118, c_q7 * t119);
+        let t123 = p.m7 * fma(-t59, t64, fma(-p.l7, t85, t121));
+        let t124 = p.m7 * fma(t59, t63, fma(p.l7, t86, t120));
+        let t125 = fma(t58, t72, t60 * t71) + t122;
+        let t126 = fma(t59, t71, fma(t6, t86, t120));
+        [
+            s_q2, s_q3, s_q4, s_q5, s_q6, s_q7, s_q8, c_q2, c_q3, c_q4, c_q5, c_q6, c_q7, c_q8, t0,
+            t1, t2, t3, t4, t5, t6, t7, t8, t9, t10, t11, t13, t14, t15, t16, t17, t18, t19, t23,
+            t24, t25, t26, t27, t28, t29, t30, t33, t34, t35, t36, t37, t38, t39, t40, t43, t44,
+            t45, t46, t47, t48, t49, t50, t53, t54, t55, t56, t57, t58, t59, t60, t63, t64, t65,
+            t66, t67, t68, t69, t70, t72, t73, t74, t75, t76, t77, t78, t79, t80, t81, t82, t83,
+            t84, t85, t86, t87, t88, t89, t90, t94, t95, t96, t100, t102, t103, t108, t109, t110,
+            t114, t116, t117, t121, t122, t123, t124, t125, t126,
+        ]
+    };
+    let [t130, t138, t143, t152, t157, t160, t161, t162, t163, t164, t165, t166, t167,
+    t168, t169, t170, t173, t174, t176, t177, t178, t179, t180, t183, t184, t185, t186,
+    t187, t188, t189, t192, t193, t194, t195, t196, t199, t200, t201, t202, t203, t206,
+    t209, t210, t211, t212, t213, t214, t215, t216, t217, t218, t219, t220, t221, t222,
+    t224, t225, t227, t228, t230, t231, t237, t242, t246, t251, t253, t254] = {
+        let t127 = p.m8
+            * fma(-t68, t74, fma(-p.l8, t88, fma(-t59, t72, fma(-t6, t85, t121))));
+        let t128 = p.m8 * (fma(t70, t74, t69 * t73) + fma(-s_q8, t126, c_q8 * t125));
+        let t129 = p.m8 * fma(t68, t73, fma(p.l8, t86, fma(c_q8, t126, s_q8 * t125)));
+        let t130 = fma(p.l8, t129, fma(p.ixx8, t86, fma(-t69, t76, t68 * t77)));
+        let t131 = fma(p.l8, t127, fma(-p.izz8, t88, fma(-t68, t75, t70 * t76)));
+        let t132 = fma(-c_q8, t129, s_q8 * t128);
+        let t133 = t123 + t127;
+        let t134 = fma(
+            p.m7,
+            fma(t58, t64, t60 * t63) + t122,
+            fma(s_q8, t129, c_q8 * t128),
+        );
+        let t135 = t132 - t124;
+        let t136 = fma(p.l7, t124, fma(p.ixx7, t86, fma(-t60, t66, t59 * t67)))
+            + fma(-t6, t132, t130);
+        let t137 = fma(p.iyy7, t87, fma(-t58, t67, t60 * t65))
+            + fma(-s_q8, t131, c_q8 * t89);
+        let t138 = fma(p.l7, t123, fma(-p.izz7, t85, fma(-t59, t65, t58 * t66)))
+            + fma(t6, t127, fma(c_q8, t131, s_q8 * t89));
+        let t139 = fma(-s_q7, t134, c_q7 * t133);
+        let t140 = t116 + t139;
+        let t141 = fma(
+            p.m6,
+            fma(t50, t54, t49 * t53) + t114,
+            fma(c_q7, t134, s_q7 * t133),
+        );
+        let t142 = t135 - t117;
+        let t143 = fma(p.l6, t117, fma(p.ixx6, t82, fma(-t49, t56, t48 * t57)))
+            + fma(-t5, t135, fma(-s_q7, t137, c_q7 * t136));
+        let t144 = fma(p.iyy6, t84, fma(-t50, t57, t49 * t55))
+            + fma(c_q7, t137, s_q7 * t136);
+        let t145 = fma(p.l6, t116, fma(-p.izz6, t85, fma(-t48, t55, t50 * t56)))
+            + fma(t5, t139, t138);
+        let t146 = fma(c_q6, t142, s_q6 * t141);
+        let t147 = t109 + t140;
+        let t148 = fma(
+            p.m5,
+            fma(t38, t44, t40 * t43) + t108,
+            fma(-s_q6, t142, c_q6 * t141),
+        );
+        let t149 = t146 - t110;
+        let t150 = fma(p.l5, t110, fma(p.ixx5, t82, fma(-t40, t46, t39 * t47)))
+            + fma(-t4, t146, t143);
+        let t151 = fma(p.iyy5, t83, fma(-t38, t47, t40 * t45))
+            + fma(-s_q6, t145, c_q6 * t144);
+        let t152 = fma(p.l5, t109, fma(-p.izz5, t81, fma(-t39, t45, t38 * t46)))
+            + fma(t4, t140, fma(c_q6, t145, s_q6 * t144));
+        let t153 = fma(-s_q5, t148, c_q5 * t147);
+        let t154 = t102 + t153;
+        let t155 = fma(
+            p.m4,
+            fma(t30, t34, t29 * t33) + t100,
+            fma(c_q5, t148, s_q5 * t147),
+        );
+        let t156 = t149 - t103;
+        let t157 = fma(p.l4, t103, fma(p.ixx4, t78, fma(-t29, t36, t28 * t37)))
+            + fma(-t3, t149, fma(-s_q5, t151, c_q5 * t150));
+        let t158 = fma(p.iyy4, t80, fma(-t30, t37, t29 * t35))
+            + fma(c_q5, t151, s_q5 * t150);
+        let t159 = fma(p.l4, t102, fma(-p.izz4, t81, fma(-t28, t35, t30 * t36)))
+            + fma(t3, t153, t152);
+        let t160 = fma(c_q4, t156, s_q4 * t155);
+        let t161 = fma(p.l3, t96, fma(p.ixx3, t78, fma(-t19, t26, t18 * t27)))
+            + fma(-t2, t160, t157);
+        let t162 = fma(p.iyy3, t79, fma(-t17, t27, t19 * t25))
+            + fma(-s_q4, t159, c_q4 * t158);
+        let t163 = fma(p.l3, t95, fma(-p.izz3, t11, fma(-t18, t25, t17 * t26)))
+            + fma(t2, t154, fma(c_q4, t159, s_q4 * t158));
+        let t164 = fma(
+            -s_q3,
+            fma(p.m3, fma(t17, t24, t19 * t23) + t94, fma(-s_q4, t156, c_q4 * t155)),
+            c_q3 * (t95 + t154),
+        );
+        let t165 = p.m2 * (p.l2 * p.l2);
+        let t166 = p.m3 * (p.l3 * p.l3);
+        let t167 = p.m4 * (p.l4 * p.l4);
+        let t168 = p.m5 * (p.l5 * p.l5);
+        let t169 = p.m6 * (p.l6 * p.l6);
+        let t170 = p.m7 * (p.l7 * p.l7);
+        let t171 = p.l8 * p.m8;
+        let t172 = p.m8 * (p.l8 * p.l8);
+        let t173 = p.ixx8 + t172;
+        let t174 = p.izz8 + t172;
+        let t175 = c_q8 * t171;
+        let t176 = s_q8 * t171;
+        let t177 = c_q8 * t174;
+        let t178 = t6 * t175;
+        let t179 = T::lit(2.0) * t178;
+        let t180 = p.m8 * (t6 * t6);
+        let t181 = p.m7 + p.m8;
+        let t182 = fma(p.l7, p.m7, fma(p.m8, t6, t175));
+        let t183 = p.ixx7 + t170 + (t173 + t179 + t180);
+        let t184 = s_q7 * t182;
+        let t185 = c_q7 * t182;
+        let t186 = s_q7 * t183;
+        let t187 = t5 * t185;
+        let t188 = T::lit(2.0) * t187;
+        let t189 = t181 * (t5 * t5);
+        let t190 = p.m6 + t181;
+        let t191 = fma(p.l6, p.m6, fma(t5, t181, t185));
+        let t192 = fma(-c_q6, t191, s_q6 * t176);
+        let t193 = fma(c_q6, t176, s_q6 * t191);
+        let t194 = t4 * t192;
+        let t195 = (-T::lit(2.0)) * t194;
+        let t196 = t190 * (t4 * t4);
+        let t197 = p.m5 + t190;
+        let t198 = fma(-p.l5, p.m5, fma(-t4, t190, t192));
+        let t199 = fma(-s_q5, t198, c_q5 * t184);
+        let t200 = fma(c_q5, t198, s_q5 * t184);
+        let t201 = t3 * t200;
+        let t202 = (-T::lit(2.0)) * t201;
+        let t203 = t197 * (t3 * t3);
+        let t204 = p.m4 + t197;
+        let t205 = fma(-p.l4, p.m4, fma(-t3, t197, t200));
+        let t206 = fma(s_q4, t193, c_q4 * t205);
+        let t207 = s_q4 * t205;
+        let t208 = c_q4 * t193;
+        let t209 = t207 - t208;
+        let t210 = t2 * t206;
+        let t211 = (-T::lit(2.0)) * t210;
+        let t212 = t204 * (t2 * t2);
+        let t213 = p.m3 + t204;
+        let t214 = fma(-p.l3, p.m3, fma(-t2, t204, t206));
+        let t215 = fma(c_q3, t214, s_q3 * t199);
+        let t216 = t1 * t215;
+        let t217 = (-T::lit(2.0)) * t216;
+        let t218 = t213 * (t1 * t1);
+        let t219 = s_q3 * (t208 - t207);
+        let t220 = s_q4 * t199;
+        let t221 = fma(s_q3, c_q4 * t199, c_q3 * t200);
+        let t222 = s_q5 * t193;
+        let t223 = c_q5 * t193;
+        let t224 = fma(c_q4, t192, s_q4 * t223);
+        let t225 = fma(s_q3, fma(-s_q4, t192, c_q4 * t223), c_q3 * t222);
+        let t226 = c_q6 * t184;
+        let t227 = s_q6 * t184;
+        let t228 = fma(-s_q5, t226, c_q5 * t185);
+        let t229 = fma(c_q5, t226, s_q5 * t185);
+        let t230 = fma(c_q4, t227, s_q4 * t229);
+        let t231 = fma(-s_q3, fma(-s_q4, t227, c_q4 * t229), c_q3 * t228);
+        let t232 = t173 + t178;
+        let t233 = s_q7 * t176;
+        let t234 = c_q7 * t176;
+        let t235 = s_q7 * t232;
+        let t236 = t5 * t233;
+        let t237 = fma(t5, t175, c_q7 * t232);
+        let t238 = fma(s_q6, t175, c_q6 * t234);
+        let t239 = fma(-c_q6, t175, s_q6 * t234);
+        let t240 = fma(s_q6, t236, c_q6 * t235);
+        let t241 = fma(-t4, t239, t237);
+        let t242 = fma(-t4, t233, fma(-c_q6, t236, s_q6 * t235));
+        let t243 = fma(s_q5, t238, c_q5 * t233);
+        let t244 = fma(-s_q5, t233, c_q5 * t238);
+        let t245 = fma(c_q5, t240, s_q5 * t241);
+        let t246 = fma(-t3, t239, fma(-s_q5, t240, c_q5 * t241));
+        let t247 = fma(-t3, t243, t242);
+        let t248 = fma(c_q4, t239, s_q4 * t244);
+        let t249 = fma(-s_q4, t247, c_q4 * t245);
+        let t250 = fma(-t2, t248, t246);
+        let t251 = fma(-t2, t243, fma(c_q4, t247, s_q4 * t245));
+        let t252 = fma(s_q3, fma(-s_q4, t239, c_q4 * t244), c_q3 * t243);
+        let t253 = fma(-t1, t248, fma(-s_q3, t249, c_q3 * t250));
+        let t254 = fma(
+            -t0, t252,
+            fma(c_q2, fma(-t1, t252, t251), s_q2 * fma(c_q3, t249, s_q3 * t250)),
+        );
+        [
+            t130, t138, t143, t152, t157, t160, t161, t162, t163, t164, t165, t166, t167, t168,
+            t169, t170, t173, t174, t176, t177, t178, t179, t180, t183, t184, t185, t186, t187,
+            t188, t189, t192, t193, t194, t195, t196, t199, t200, t201, t202, t203, t206, t209,
+            t210, t211, t212, t213, t214, t215, t216, t217, t218, t219, t220, t221, t222, t224,
+            t225, t227, t228, t230, t231, t237, t242, t246, t251, t253, t254,
+        ]
+    };
+    let [t256, t272, t275, t276, t280, t284, t287, t288, t289, t295, t297, t298, t299,
+    t304, t305, t306, t307, t308, t310, t314, t315, t317, t322, t323, t328, t333, t334,
+    t335, t336, t337, t338, t339, t340] = {
+        let t255 = p.iyy7
+            + (t179 + (fma(c_q8, c_q8 * p.iyy8, s_q8 * (s_q8 * t174)) - (t178 + t178)));
+        let t256 = p.ixx6 + t169
+            + (t189 + (t188 + fma(s_q7, s_q7 * t255, c_q7 * (c_q7 * t183))));
+        let t257 = p.ixx5 + t168 + (t196 + (t195 + t256));
+        let t258 = c_q7 * t255;
+        let t259 = fma(t5, t184, fma(-s_q7, t258, c_q7 * t186));
+        let t260 = s_q8 * p.iyy8;
+        let t261 = fma(-t6, t176, fma(-s_q8, t177, c_q8 * t260));
+        let t262 = s_q7 * t261;
+        let t263 = fma(s_q6, t262, c_q6 * t259);
+        let t264 = fma(t4, t184, t263);
+        let t265 = s_q5 * t264;
+        let t266 = c_q5 * t264;
+        let t267 = p.iyy6 + (t188 + (fma(c_q7, t258, s_q7 * t186) - (t187 + t187)));
+        let t268 = c_q7 * t261;
+        let t269 = fma(-t5, t176, t268);
+        let t270 = s_q6 * t269;
+        let t271 = c_q6 * t269;
+        let t272 = p.izz7 + t170 + (t180 + (t179 + fma(s_q8, t260, c_q8 * t177)));
+        let t273 = p.izz6 + t169 + (t189 + (t188 + t272));
+        let t274 = p.iyy5
+            + (t195
+                + (t194 + t194
+                    + fma(
+                        -s_q6,
+                        fma(-s_q6, t273, t271),
+                        c_q6 * fma(c_q6, t267, -t270),
+                    )));
+        let t275 = p.ixx4 + t167
+            + (t203
+                + (t202
+                    + fma(
+                        -s_q5,
+                        fma(-s_q5, t274, t266),
+                        c_q5 * fma(c_q5, t257, -t265),
+                    )));
+        let t276 = p.ixx3 + t166 + (t212 + (t211 + t275));
+        let t277 = fma(s_q5, t257, t266);
+        let t278 = fma(c_q5, t274, t265);
+        let t279 = fma(t3, t199, fma(-s_q5, t278, c_q5 * t277));
+        let t280 = fma(-c_q6, t262, s_q6 * t259);
+        let t281 = fma(s_q6, t267, t271);
+        let t282 = fma(c_q6, t273, t270);
+        let t283 = fma(-t4, t193, fma(-s_q6, t282, c_q6 * t281));
+        let t284 = fma(-s_q5, t283, c_q5 * t280);
+        let t285 = fma(-s_q4, t284, c_q4 * t279);
+        let t286 = fma(t2, t199, t285);
+        let t287 = c_q3 * t286;
+        let t288 = fma(s_q3, t276, t287);
+        let t289 = s_q3 * t286;
+        let t290 = p.iyy4 + (t202 + (t201 + t201 + fma(c_q5, t278, s_q5 * t277)));
+        let t291 = fma(c_q5, t283, s_q5 * t280);
+        let t292 = fma(-t3, t193, t291);
+        let t293 = s_q4 * t292;
+        let t294 = c_q4 * t292;
+        let t295 = p.izz5 + t168 + (t196 + (t195 + fma(c_q6, t282, s_q6 * t281)));
+        let t296 = p.izz4 + t167 + (t203 + (t202 + t295));
+        let t297 = p.iyy3
+            + (t211
+                + (t210 + t210
+                    + fma(
+                        -s_q4,
+                        fma(-s_q4, t296, t294),
+                        c_q4 * fma(c_q4, t290, -t293),
+                    )));
+        let t298 = fma(c_q3, t297, t289);
+        let t299 = fma(c_q4, t284, s_q4 * t279);
+        let t300 = fma(s_q4, t290, t294);
+        let t301 = fma(c_q4, t296, t293);
+        let t302 = fma(t2, t209, fma(-s_q4, t301, c_q4 * t300));
+        let t303 = fma(c_q3, t302, s_q3 * t299);
+        let t304 = fma(t1, t209, t303);
+        let t305 = p.izz3 + t166 + (t212 + (t211 + fma(c_q4, t301, s_q4 * t300)));
+        let t306 = fma(-s_q3, t302, c_q3 * t299);
+        let t307 = fma(
+            c_q2, t306,
+            s_q2 * fma(t1, fma(-s_q3, t214, c_q3 * t199), fma(-s_q3, t298, c_q3 * t288)),
+        );
+        let t308 = fma(-t0, t215, fma(c_q2, t305 - t216, s_q2 * t303));
+        let t309 = t275 - t210;
+        let t310 = fma(
+            -t0, t219,
+            fma(c_q2, fma(-t1, t219, t299), s_q2 * fma(c_q3, t285, s_q3 * t309)),
+        );
+        let t311 = fma(-t2, t220, t284);
+        let t312 = t295 - t201;
+        let t313 = fma(-s_q4, t312, c_q4 * t291);
+        let t314 = fma(-t2, t200, fma(c_q4, t312, s_q4 * t291));
+        let t315 = fma(
+            -t0, t221,
+            fma(c_q2, fma(-t1, t221, t314), s_q2 * fma(c_q3, t313, s_q3 * t311)),
+        );
+        let t316 = t256 - t194;
+        let t317 = fma(-t3, t192, fma(-s_q5, t263, c_q5 * t316));
+        let t318 = fma(-t2, t224, t317);
+        let t319 = fma(c_q5, t263, s_q5 * t316);
+        let t320 = fma(-t3, t222, t280);
+        let t321 = fma(-s_q4, t320, c_q4 * t319);
+        let t322 = fma(-t2, t222, fma(c_q4, t320, s_q4 * t319));
+        let t323 = fma(
+            -t0, t225,
+            fma(c_q2, fma(-t1, t225, t322), s_q2 * fma(c_q3, t321, s_q3 * t318)),
+        );
+        let t324 = t187 + t272;
+        let t325 = fma(-s_q6, t324, c_q6 * t268);
+        let t326 = fma(t4, t227, t262);
+        let t327 = fma(-s_q5, t326, c_q5 * t325);
+        let t328 = fma(t4, t185, fma(c_q6, t324, s_q6 * t268));
+        let t329 = fma(t3, t228, t328);
+        let t330 = fma(-s_q4, t329, c_q4 * t327);
+        let t331 = fma(t3, t227, fma(s_q5, t325, c_q5 * t326));
+        let t332 = fma(t2, t230, t331);
+        let t333 = fma(t2, t228, fma(c_q4, t329, s_q4 * t327));
+        let t334 = fma(
+            t0, t231,
+            fma(c_q2, fma(t1, t231, t333), s_q2 * fma(-s_q3, t332, c_q3 * t330)),
+        );
+        let t335 = fma(-t1, t206, fma(-s_q3, t285, c_q3 * t309));
+        let t336 = fma(-t1, t220, fma(-s_q3, t313, c_q3 * t311));
+        let t337 = fma(-t1, t224, fma(-s_q3, t321, c_q3 * t318));
+        let t338 = -fma(t1, t230, fma(s_q3, t330, c_q3 * t332));
+        let t339 = -t331;
+        let t340 = -t262;
+        [
+            t256, t272, t275, t276, t280, t284, t287, t288, t289, t295, t297, t298, t299, t304,
+            t305, t306, t307, t308, t310, t314, t315, t317, t322, t323, t328, t333, t334, t335,
+            t336, t337, t338, t339, t340,
+        ]
+    };
+    (
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    fma(p.m1, p.l1 * p.l1, p.izz1)
+                        + fma(
+                            p.m2 + t213,
+                            t0 * t0,
+                            fma(
+                                -T::lit(2.0),
+                                t0
+                                    * fma(
+                                        -s_q2, t209,
+                                        c_q2 * fma(-p.l2, p.m2, fma(-t1, t213, t215)),
+                                    ),
+                                fma(
+                                    c_q2,
+                                    fma(
+                                        c_q2,
+                                        p.izz2 + t165 + (t218 + (t217 + t305)),
+                                        s_q2 * t304,
+                                    ),
+                                    s_q2
+                                        * fma(
+                                            c_q2, t304,
+                                            s_q2
+                                                * (p.iyy2
+                                                    + (t217 + (t216 + t216 + fma(c_q3, t298, s_q3 * t288)))),
+                                        ),
+                                ),
+                            ),
+                        ),
+                    t307, t308, t310, t315, t323, t334, t254,
+                ],
+                [
+                    t307,
+                    p.ixx2 + t165
+                        + (t218
+                            + (t217
+                                + fma(
+                                    -s_q3,
+                                    fma(-s_q3, t297, t287),
+                                    c_q3 * fma(c_q3, t276, -t289),
+                                ))),
+                    t306, t335, t336, t337, t338, t253,
+                ],
+                [t308, t306, t305, t299, t314, t322, t333, t251],
+                [t310, t335, t299, t275, t284, t317, t339, t246],
+                [t315, t336, t314, t284, t295, t280, t328, t242],
+                [t323, t337, t322, t317, t280, t256, t340, t237],
+                [t334, t338, t333, t339, t328, t340, t272, zero],
+                [t254, t253, t251, t246, t242, t237, zero, t173],
+            ]),
+        ),
+        nalgebra::SVector::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    fma(
+                        p.l1,
+                        p.m1 * t7,
+                        fma(
+                            t0,
+                            t90 + t164,
+                            fma(
+                                c_q2,
+                                fma(p.l2, t90, fma(-p.izz2, t11, fma(-t8, t14, dq2 * t15)))
+                                    + fma(t1, t164, t163),
+                                s_q2
+                                    * (fma(p.iyy2, t10, fma(-dq2, t16, t9 * t14))
+                                        + fma(c_q3, t162, s_q3 * t161)),
+                            ),
+                        ),
+                    ),
+                    fma(p.l2, p.m2 * fma(t8, p.l2 * t9, t13), fma(-t9, t15, t8 * t16))
+                        + fma(-t1, t160 - t96, fma(-s_q3, t162, c_q3 * t161)),
+                    t163, t157, t152, t143, t138, t130,
+                ],
+            ]),
+        ),
+    )
+}
 /// The stacked coupling matrix C(q) = ∂u/∂q̇ of all bodies, in body order (Eq. 3 and 7).
 ///
 /// Cost: 430 additions, 625 multiplications, 0 divisions, 8 sin_cos calls (1063 operations). Built from the structured form.
@@ -10632,7 +11195,7 @@ pub fn forward_dynamics<T: crate::Real>(
 /// The operation count of every straight-line function (additions, multiplications, divisions and
 /// sin_cos calls after common-subexpression elimination), as in each function's documentation, and how
 /// many of those operations are sin_cos calls (each gives a sine and a cosine).
-pub const OPERATION_COUNTS: [(&str, usize, usize); 23] = [
+pub const OPERATION_COUNTS: [(&str, usize, usize); 24] = [
     ("mass_matrix", 599, 7),
     ("gravity", 138, 8),
     ("input_matrix", 0, 0),
@@ -10641,6 +11204,7 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 23] = [
     ("inverse_dynamics", 667, 8),
     ("mass_matrix_bias_gravity", 1279, 8),
     ("mass_matrix_and_rhs", 1234, 8),
+    ("mass_matrix_and_nonlinear_effects", 1226, 8),
     ("coupling_matrix", 1063, 8),
     ("kinetic_energy", 690, 8),
     ("potential_energy", 85, 8),

@@ -6671,6 +6671,2581 @@ pub fn mass_matrix_and_rhs<T: crate::Number>(
         ),
     )
 }
+/// M(q) and the nonlinear effects h(q, q̇) + g(q) in one call, with their shared work done once: the outputs of Pinocchio's `crba` and `nonLinearEffects`, for computed-torque control (τ = M v + h + g).
+///
+/// Cost: 2174 additions, 3147 multiplications, 2 divisions, 18 sin_cos calls (5341 operations). Built from the structured form.
+#[inline]
+pub fn mass_matrix_and_nonlinear_effects<T: crate::Number>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+) -> (nalgebra::SMatrix<T, DOF, DOF>, nalgebra::SVector<T, DOF>) {
+    let [[qr1, qr2, qr3, qr4, qr5, qr6, qr7, qr8, qr9, ql1, ql2, ql3, ql4, ql5, ql6, ql7,
+    ql8, ql9]] = q.data.0;
+    let [[dqr1, dqr4, dqr5, dqr6, dqr7, dqr8, dqr9, dql1, dql4, dql5, dql6, dql7, dql8,
+    dql9]] = qd.data.0;
+    let fma = T::fmuladd;
+    let zero = T::lit(0.0);
+    let [s_qr3, s_qr2, s_ql3, s_ql2, s_qr4, s_qr5, s_qr6, s_qr7, s_qr8, s_qr9, s_ql4,
+    s_ql5, s_ql6, s_ql7, s_ql8, s_ql9, c_qr3, c_qr2, c_ql3, c_ql2, c_qr4, c_qr5, c_qr6,
+    c_qr7, c_qr8, c_qr9, c_ql4, c_ql5, c_ql6, c_ql7, c_ql8, c_ql9, t0, t3, t6, t9, t13,
+    t14, t15, t18, t19, t20, t21, t22, t23, t25, t26, t28, t29, t30, t31, t33, t34, t36,
+    t37, t38, t39, t40, t41, t42, t43, t44, t45, t46, t47, t48, t49, t50, t51, t52, t53,
+    t54, t55, t56, t57, t58, t59, t60, t61, t62, t63, t64, t65, t66, t67, t68, t69, t70,
+    t71, t72, t73, t74, t75, t76, t77, t78, t79, t80, t81, t82, t83, t84, t85, t86, t87,
+    t88, t89, t90, t91, t92, t93, t94, t95, t96, t97, t98, t99, t100, t101, t102, t103,
+    t104, t105, t106, t107, t108, t109, t110, t111, t112, t113, t114, t115, t116, t117,
+    t118, t119, t120, t121, t122, t123, t124, t125, t126] = {
+        let (
+            [s_qr1,
+            s_qr3, s_qr2, s_ql1, s_ql3, s_ql2, s_qr4, s_qr5, s_qr6, s_qr7, s_qr8, s_qr9, s_ql4,
+            s_ql5, s_ql6, s_ql7, s_ql8, s_ql9,
+            ],
+            [c_qr1,
+            c_qr3, c_qr2, c_ql1, c_ql3, c_ql2, c_qr4, c_qr5, c_qr6, c_qr7, c_qr8, c_qr9, c_ql4,
+            c_ql5, c_ql6, c_ql7, c_ql8, c_ql9,
+            ],
+        ) = crate::sin_cos_array([
+            qr1, qr3, qr2, ql1, ql3, ql2, qr4, qr5, qr6, qr7, qr8, qr9, ql4, ql5, ql6, ql7, ql8,
+            ql9,
+        ]);
+        let t0 = c_qr1 * p.l1;
+        let t1 = c_qr3 * p.l3;
+        let t2 = c_qr2 * p.l2;
+        let t3 = p.l1 * s_qr1;
+        let t4 = p.l2 * s_qr2;
+        let t5 = p.l3 * s_qr3;
+        let t6 = p.l1 * s_ql1;
+        let t7 = p.l2 * s_ql2;
+        let t8 = p.l3 * s_ql3;
+        let t9 = p.l1 * c_ql1;
+        let t10 = p.l2 * c_ql2;
+        let t11 = p.l3 * c_ql3;
+        let t12 = T::lit(1.0) / fma(T::lit(4.0), t2 * t5, (-T::lit(4.0)) * (t1 * t4));
+        let t13 = t12 * fma(-T::lit(4.0), t0 * t5, T::lit(4.0) * (t1 * t3));
+        let t14 = t12 * fma(T::lit(4.0), t0 * t4, (-T::lit(4.0)) * (t2 * t3));
+        let t15 = dqr1 * t13;
+        let t16 = dqr1 * t14;
+        let t17 = T::lit(1.0) / fma(T::lit(4.0), t8 * t10, (-T::lit(4.0)) * (t7 * t11));
+        let t18 = t17 * fma(-T::lit(4.0), t8 * t9, T::lit(4.0) * (t6 * t11));
+        let t19 = t17 * fma(T::lit(4.0), t7 * t9, (-T::lit(4.0)) * (t6 * t10));
+        let t20 = dql1 * t18;
+        let t21 = dql1 * t19;
+        let t22 = c_qr2 * t15;
+        let t23 = c_qr3 * t16;
+        let t24 = fma(
+            T::lit(2.0),
+            t16 * (p.l3 * t23),
+            fma(
+                T::lit(2.0),
+                t15 * (p.l2 * t22),
+                (-T::lit(2.0)) * (dqr1 * (p.l1 * (dqr1 * c_qr1))),
+            ),
+        );
+        let t25 = s_qr2 * t15;
+        let t26 = s_qr3 * t16;
+        let t27 = fma(
+            T::lit(2.0),
+            t16 * (p.l3 * t26),
+            fma(
+                T::lit(2.0),
+                t15 * (p.l2 * t25),
+                (-T::lit(2.0)) * (dqr1 * (p.l1 * (dqr1 * s_qr1))),
+            ),
+        );
+        let t28 = t12 * fma(-T::lit(2.0), t5 * t27, (-T::lit(2.0)) * (t1 * t24));
+        let t29 = t12 * fma(T::lit(2.0), t4 * t27, T::lit(2.0) * (t2 * t24));
+        let t30 = c_ql2 * t20;
+        let t31 = c_ql3 * t21;
+        let t32 = fma(
+            T::lit(2.0),
+            t21 * (p.l3 * t31),
+            fma(
+                T::lit(2.0),
+                t20 * (p.l2 * t30),
+                (-T::lit(2.0)) * (dql1 * (p.l1 * (dql1 * c_ql1))),
+            ),
+        );
+        let t33 = s_ql2 * t20;
+        let t34 = s_ql3 * t21;
+        let t35 = fma(
+            T::lit(2.0),
+            t21 * (p.l3 * t34),
+            fma(
+                T::lit(2.0),
+                t20 * (p.l2 * t33),
+                (-T::lit(2.0)) * (dql1 * (p.l1 * (dql1 * s_ql1))),
+            ),
+        );
+        let t36 = t17 * fma(-T::lit(2.0), t8 * t35, (-T::lit(2.0)) * (t11 * t32));
+        let t37 = t17 * fma(T::lit(2.0), t7 * t35, T::lit(2.0) * (t10 * t32));
+        let t38 = s_qr3 * c_qr4;
+        let t39 = s_qr3 * s_qr4;
+        let t40 = c_qr3 * c_qr4;
+        let t41 = fma(-t39, s_qr5, c_qr3 * c_qr5);
+        let t42 = fma(t39, c_qr5, c_qr3 * s_qr5);
+        let t43 = s_qr3 * s_qr5;
+        let t44 = c_qr4 * s_qr5;
+        let t45 = c_qr4 * c_qr5;
+        let t46 = fma(-t38, s_qr6, t41 * c_qr6);
+        let t47 = fma(t38, c_qr6, t41 * s_qr6);
+        let t48 = t44 * c_qr6;
+        let t49 = s_qr4 * s_qr6;
+        let t50 = t49 - t48;
+        let t51 = fma(s_qr4, c_qr6, t44 * s_qr6);
+        let t52 = fma(-t47, s_qr7, t46 * c_qr7);
+        let t53 = fma(t47, c_qr7, t46 * s_qr7);
+        let t54 = t51 * s_qr7;
+        let t55 = fma(t50, c_qr7, t54);
+        let t56 = t51 * c_qr7;
+        let t57 = fma(-t50, s_qr7, t56);
+        let t58 = t53 * c_qr8;
+        let t59 = t42 * s_qr8;
+        let t60 = t59 - t58;
+        let t61 = fma(t42, c_qr8, t53 * s_qr8);
+        let t62 = fma(t45, s_qr8, t57 * c_qr8);
+        let t63 = fma(-t57, s_qr8, t45 * c_qr8);
+        let t64 = fma(t60, s_qr9, t52 * c_qr9);
+        let t65 = fma(-t52, s_qr9, t60 * c_qr9);
+        let t66 = fma(t62, s_qr9, t55 * c_qr9);
+        let t67 = fma(-t55, s_qr9, t62 * c_qr9);
+        let t68 = s_ql3 * c_ql4;
+        let t69 = s_ql3 * s_ql4;
+        let t70 = c_ql3 * c_ql4;
+        let t71 = fma(-t69, s_ql5, c_ql3 * c_ql5);
+        let t72 = fma(t69, c_ql5, c_ql3 * s_ql5);
+        let t73 = s_ql3 * s_ql5;
+        let t74 = c_ql4 * s_ql5;
+        let t75 = c_ql4 * c_ql5;
+        let t76 = fma(-t68, s_ql6, t71 * c_ql6);
+        let t77 = fma(t68, c_ql6, t71 * s_ql6);
+        let t78 = t74 * c_ql6;
+        let t79 = s_ql4 * s_ql6;
+        let t80 = t79 - t78;
+        let t81 = fma(s_ql4, c_ql6, t74 * s_ql6);
+        let t82 = fma(-t77, s_ql7, t76 * c_ql7);
+        let t83 = fma(t77, c_ql7, t76 * s_ql7);
+        let t84 = t81 * s_ql7;
+        let t85 = fma(t80, c_ql7, t84);
+        let t86 = t81 * c_ql7;
+        let t87 = fma(-t80, s_ql7, t86);
+        let t88 = t83 * c_ql8;
+        let t89 = t72 * s_ql8;
+        let t90 = t89 - t88;
+        let t91 = fma(t72, c_ql8, t83 * s_ql8);
+        let t92 = fma(t75, s_ql8, t87 * c_ql8);
+        let t93 = fma(-t87, s_ql8, t75 * c_ql8);
+        let t94 = fma(t90, s_ql9, t82 * c_ql9);
+        let t95 = fma(-t82, s_ql9, t90 * c_ql9);
+        let t96 = fma(t92, s_ql9, t85 * c_ql9);
+        let t97 = fma(-t85, s_ql9, t92 * c_ql9);
+        let t98 = p.m1 * p.g;
+        let t99 = s_qr3 * t14;
+        let t100 = p.l3 * t99;
+        let t101 = c_qr3 * t14;
+        let t102 = p.l3 * t101;
+        let t103 = fma(-t16, t23, s_qr3 * t29);
+        let t104 = p.l3 * t103;
+        let t105 = fma(c_qr3, t29, t16 * t26);
+        let t106 = p.l3 * t105;
+        let t107 = p.g * p.m3;
+        let t108 = fma(T::lit(2.0), t100, p.l2 * (s_qr2 * t13));
+        let t109 = fma(-p.l2, c_qr2 * t13, (-T::lit(2.0)) * t102);
+        let t110 = p.g * p.m2;
+        let t111 = dqr4 * s_qr4;
+        let t112 = fma(s_qr3, t111, t23 * c_qr4);
+        let t113 = dqr4 * c_qr4;
+        let t114 = fma(-t23, s_qr4, s_qr3 * t113);
+        let t115 = fma(-c_qr3, t111, t26 * c_qr4);
+        let t116 = fma(t26, s_qr4, c_qr3 * t113);
+        let t117 = c_qr4 * t101;
+        let t118 = c_qr4 * t99;
+        let t119 = c_qr3 * s_qr4;
+        let t120 = s_qr4 * t101;
+        let t121 = s_qr4 * t99;
+        let t122 = dqr4 * t111;
+        let t123 = t23 * t111;
+        let t124 = dqr4 * t113;
+        let t125 = t26 * t111;
+        let t126 = t23 * t113;
+        [
+            s_qr3, s_qr2, s_ql3, s_ql2, s_qr4, s_qr5, s_qr6, s_qr7, s_qr8, s_qr9, s_ql4, s_ql5,
+            s_ql6, s_ql7, s_ql8, s_ql9, c_qr3, c_qr2, c_ql3, c_ql2, c_qr4, c_qr5, c_qr6, c_qr7,
+            c_qr8, c_qr9, c_ql4, c_ql5, c_ql6, c_ql7, c_ql8, c_ql9, t0, t3, t6, t9, t13, t14, t15,
+            t18, t19, t20, t21, t22, t23, t25, t26, t28, t29, t30, t31, t33, t34, t36, t37, t38,
+            t39, t40, t41, t42, t43, t44, t45, t46, t47, t48, t49, t50, t51, t52, t53, t54, t55,
+            t56, t57, t58, t59, t60, t61, t62, t63, t64, t65, t66, t67, t68, t69, t70, t71, t72,
+            t73, t74, t75, t76, t77, t78, t79, t80, t81, t82, t83, t84, t85, t86, t87, t88, t89,
+            t90, t91, t92, t93, t94, t95, t96, t97, t98, t99, t100, t101, t102, t103, t104, t105,
+            t106, t107, t108, t109, t110, t111, t112, t113, t114, t115, t116, t117, t118, t119,
+            t120, t121, t122, t123, t124, t125, t126,
+        ]
+    };
+    let [t128, t129, t134, t135, t136, t137, t138, t139, t140, t141, t142, t143, t144,
+    t145, t146, t147, t150, t154, t167, t168, t169, t170, t171, t172, t173, t174, t175,
+    t176, t177, t178, t179, t180, t181, t184, t185, t186, t187, t188, t189, t190, t191,
+    t192, t193, t194, t195, t196, t197, t198, t199, t200, t201, t202, t203, t204, t205,
+    t206, t207, t208, t209, t210, t211, t212, t213, t214, t215, t216, t229, t230, t231,
+    t233, t234, t235, t236, t237, t238, t239, t240, t242, t243, t244, t245, t246, t247,
+    t248, t249, t250, t251, t252, t253, t254] = {
+        let t127 = t26 * t113;
+        let t128 = fma(c_qr4, t105, -t123) + fma(s_qr3, t124, -t123);
+        let t129 = fma(c_qr4, t103, -t125) - fma(c_qr3, t124, t125);
+        let t130 = fma(s_qr3, t122, t126) + fma(s_qr4, t105, t126);
+        let t131 = fma(-c_qr3, t122, t127) + fma(s_qr4, t103, t127);
+        let t132 = dqr5 * s_qr5;
+        let t133 = dqr5 * c_qr5;
+        let t134 = fma(-c_qr3, t132, t26 * c_qr5) - fma(t39, t133, s_qr5 * t114);
+        let t135 = fma(c_qr3, t133, t26 * s_qr5) + fma(-t39, t132, c_qr5 * t114);
+        let t136 = fma(-s_qr5, t111, c_qr4 * t133);
+        let t137 = fma(c_qr4, t132, c_qr5 * t111);
+        let t138 = p.ct * t117;
+        let t139 = t39 * p.ct;
+        let t140 = p.ct * t118;
+        let t141 = p.ct * t119;
+        let t142 = c_qr4 * p.ct;
+        let t143 = fma(-c_qr5, t120, s_qr5 * t99);
+        let t144 = fma(c_qr5, t121, s_qr5 * t101);
+        let t145 = s_qr4 * c_qr5;
+        let t146 = t38 * c_qr5;
+        let t147 = t40 * c_qr5;
+        let t148 = fma(-c_qr5, t101, s_qr5 * t121);
+        let t149 = fma(s_qr5, t120, c_qr5 * t99);
+        let t150 = fma(-t38, t149, t40 * t148);
+        let t151 = t40 * s_qr5;
+        let t152 = t38 * s_qr5;
+        let t153 = s_qr4 * s_qr5;
+        let t154 = fma(s_qr4, t153, fma(t38, t152, t40 * t151));
+        let t155 = t111 * t132;
+        let t156 = dqr5 * t133;
+        let t157 = t26 * t133;
+        let t158 = dqr5 * t132;
+        let t159 = t114 * t132;
+        let t160 = t23 * t133;
+        let t161 = t116 * t132;
+        let t162 = t116 * t133;
+        let t163 = t23 * t132;
+        let t164 = t26 * t132;
+        let t165 = t114 * t133;
+        let t166 = t111 * t133;
+        let t167 = fma(-t23, s_qr5, s_qr3 * t133) - fma(-t119, t132, c_qr5 * t116);
+        let t168 = c_qr5 * t119;
+        let t169 = t43 - t168;
+        let t170 = fma(c_qr5, t124, -t155) + fma(c_qr4, t156, -t155);
+        let t171 = fma(s_qr5, t103, t157) + fma(-c_qr3, t158, t157)
+            - (fma(c_qr5, t130, t159) + fma(t39, t156, t159));
+        let t172 = fma(t119, t133, s_qr5 * t116) - fma(s_qr3, t132, t23 * c_qr5);
+        let t173 = fma(s_qr5, t119, s_qr3 * c_qr5);
+        let t174 = fma(s_qr3, t158, t160) + fma(s_qr5, t105, t160)
+            + (fma(c_qr5, t131, -t161) - fma(t119, t156, t161));
+        let t175 = fma(s_qr5, t131, t162) + fma(-t119, t158, t162)
+            - (fma(c_qr5, t105, -t163) + fma(s_qr3, t156, -t163));
+        let t176 = fma(c_qr5, t103, -t164) - fma(c_qr3, t156, t164)
+            - (fma(-s_qr5, t130, t165) + fma(-t39, t158, t165));
+        let t177 = fma(c_qr4, t158, t166) + fma(s_qr5, t124, t166);
+        let t178 = p.mt * (p.ct * t128);
+        let t179 = p.mt * (p.ct * t129);
+        let t180 = p.g * p.mt;
+        let t181 = t150 * p.itz;
+        let t182 = dqr6 * c_qr6;
+        let t183 = dqr6 * s_qr6;
+        let t184 = fma(t41, t182, s_qr6 * t134) - fma(t38, t183, c_qr6 * t112);
+        let t185 = fma(t44, t182, s_qr6 * t136) + fma(-s_qr4, t183, c_qr6 * t113);
+        let t186 = fma(-t41, t183, c_qr6 * t134) - fma(-s_qr6, t112, t38 * t182);
+        let t187 = fma(s_qr4, t182, s_qr6 * t113) - fma(-t44, t183, c_qr6 * t136);
+        let t188 = fma(-c_qr6, t117, s_qr6 * t149);
+        let t189 = p.lt * t117;
+        let t190 = fma(p.cs, t188, -t189);
+        let t191 = fma(t39, c_qr6, s_qr6 * t152);
+        let t192 = t39 * p.lt;
+        let t193 = fma(p.cs, t191, t192);
+        let t194 = t42 * s_qr6;
+        let t195 = p.cs * t194;
+        let t196 = t46 * p.cs;
+        let t197 = p.lt * t118;
+        let t198 = fma(-s_qr6, t148, c_qr6 * t118);
+        let t199 = fma(p.cs, t198, t197);
+        let t200 = p.lt * t119;
+        let t201 = fma(s_qr6, t151, c_qr6 * t119);
+        let t202 = fma(p.cs, t201, t200);
+        let t203 = c_qr4 * p.lt;
+        let t204 = fma(-s_qr6, t153, c_qr4 * c_qr6);
+        let t205 = fma(p.cs, t204, t203);
+        let t206 = t45 * s_qr6;
+        let t207 = p.cs * t206;
+        let t208 = t48 - t49;
+        let t209 = p.cs * t208;
+        let t210 = fma(s_qr6, t118, c_qr6 * t148);
+        let t211 = fma(s_qr6, t117, c_qr6 * t149);
+        let t212 = fma(c_qr6, t153, c_qr4 * s_qr6);
+        let t213 = fma(-s_qr6, t119, c_qr6 * t151);
+        let t214 = fma(-c_qr6, t152, t39 * s_qr6);
+        let t215 = t45 * c_qr6;
+        let t216 = t42 * c_qr6;
+        let t217 = t134 * t182;
+        let t218 = dqr6 * t183;
+        let t219 = t112 * t183;
+        let t220 = dqr6 * t182;
+        let t221 = t115 * t183;
+        let t222 = t136 * t182;
+        let t223 = t113 * t183;
+        let t224 = t113 * t182;
+        let t225 = t136 * t183;
+        let t226 = t115 * t182;
+        let t227 = t134 * t183;
+        let t228 = t112 * t182;
+        let t229 = fma(s_qr6, t176, t217) + fma(-t41, t218, t217)
+            - (fma(c_qr6, t128, -t219) + fma(t38, t220, -t219));
+        let t230 = p.lt * t128;
+        let t231 = p.lt * t129;
+        let t232 = t172 * t182;
+        let t233 = fma(c_qr6, t129, -t221) - fma(t40, t220, t221)
+            - (fma(s_qr6, t175, t232) + fma(-t173, t218, t232));
+        let t234 = p.lt * t122;
+        let t235 = fma(-s_qr6, t177, t222) + fma(-t44, t218, t222)
+            - (fma(c_qr6, t122, t223) + fma(s_qr4, t220, t223));
+        let t236 = fma(-t40, t183, c_qr6 * t115) - fma(t173, t182, s_qr6 * t172);
+        let t237 = fma(t40, t182, s_qr6 * t115) + fma(-t173, t183, c_qr6 * t172);
+        let t238 = fma(c_qr6, t173, t40 * s_qr6);
+        let t239 = fma(-s_qr6, t122, t224) + fma(-s_qr4, t218, t224)
+            + (fma(c_qr6, t177, t225) + fma(t44, t220, t225));
+        let t240 = fma(-s_qr6, t173, t40 * c_qr6);
+        let t241 = t172 * t183;
+        let t242 = fma(c_qr6, t175, -t241) - fma(t173, t220, t241)
+            + (fma(s_qr6, t129, t226) + fma(-t40, t218, t226));
+        let t243 = fma(c_qr6, t176, -t227) - fma(t41, t220, t227)
+            + (fma(t38, t218, t228) + fma(s_qr6, t128, t228));
+        let t244 = p.ms * fma(p.cs, t229, -t230);
+        let t245 = p.ms * fma(p.cs, t233, t231);
+        let t246 = p.ms * fma(p.cs, t235, -t234);
+        let t247 = p.g * p.ms;
+        let t248 = p.ms * t190;
+        let t249 = p.ms * t199;
+        let t250 = p.ms * t193;
+        let t251 = p.ms * t202;
+        let t252 = p.ms * t205;
+        let t253 = dqr7 * s_qr7;
+        let t254 = dqr7 * c_qr7;
+        [
+            t128, t129, t134, t135, t136, t137, t138, t139, t140, t141, t142, t143, t144, t145,
+            t146, t147, t150, t154, t167, t168, t169, t170, t171, t172, t173, t174, t175, t176,
+            t177, t178, t179, t180, t181, t184, t185, t186, t187, t188, t189, t190, t191, t192,
+            t193, t194, t195, t196, t197, t198, t199, t200, t201, t202, t203, t204, t205, t206,
+            t207, t208, t209, t210, t211, t212, t213, t214, t215, t216, t229, t230, t231, t233,
+            t234, t235, t236, t237, t238, t239, t240, t242, t243, t244, t245, t246, t247, t248,
+            t249, t250, t251, t252, t253, t254,
+        ]
+    };
+    let [t255, t257, t259, t260, t261, t262, t263, t264, t265, t266, t267, t276, t277,
+    t278, t279, t280, t281, t282, t283, t294, t295, t296, t303, t304, t305, t306, t309,
+    t310, t313, t314, t315, t316, t317, t318, t319, t320, t321, t322, t323, t324, t325,
+    t326, t327, t328, t329, t330, t331, t332, t333, t334, t335, t336, t337, t338, t339,
+    t340, t341, t342, t343, t344, t345, t346, t347, t348, t349, t360, t363, t364, t365,
+    t366, t367, t368, t371, t372, t373, t374, t375, t376, t377, t378, t379, t380, t381,
+    t382] = {
+        let t255 = fma(-t46, t253, c_qr7 * t186) - fma(t47, t254, s_qr7 * t184);
+        let t256 = fma(t46, t254, s_qr7 * t186) + fma(-t47, t253, c_qr7 * t184);
+        let t257 = fma(-t50, t253, c_qr7 * t187) + fma(t51, t254, s_qr7 * t185);
+        let t258 = fma(-t51, t253, c_qr7 * t185) - fma(t50, t254, s_qr7 * t187);
+        let t259 = fma(p.ls, t188, -t189);
+        let t260 = fma(p.ls, t191, t192);
+        let t261 = p.ls * t194;
+        let t262 = t46 * p.ls;
+        let t263 = fma(p.ls, t198, t197);
+        let t264 = fma(p.ls, t201, t200);
+        let t265 = fma(p.ls, t204, t203);
+        let t266 = p.ls * t206;
+        let t267 = p.ls * t208;
+        let t268 = fma(-s_qr7, t210, c_qr7 * t198);
+        let t269 = fma(c_qr7, t188, s_qr7 * t211);
+        let t270 = fma(-s_qr7, t212, c_qr7 * t204);
+        let t271 = fma(s_qr7, t213, c_qr7 * t201);
+        let t272 = fma(-c_qr7, t191, s_qr7 * t214);
+        let t273 = fma(s_qr7, t215, c_qr7 * t206);
+        let t274 = fma(c_qr7, t194, s_qr7 * t216);
+        let t275 = fma(c_qr7, t208, -t54);
+        let t276 = fma(s_qr7, t198, c_qr7 * t210);
+        let t277 = fma(-s_qr7, t188, c_qr7 * t211);
+        let t278 = fma(s_qr7, t204, c_qr7 * t212);
+        let t279 = fma(-s_qr7, t201, c_qr7 * t213);
+        let t280 = fma(s_qr7, t191, c_qr7 * t214);
+        let t281 = fma(-c_qr7, t215, s_qr7 * t206);
+        let t282 = fma(-c_qr7, t216, s_qr7 * t194);
+        let t283 = fma(s_qr7, t208, t56);
+        let t284 = t185 * t253;
+        let t285 = dqr7 * t254;
+        let t286 = t187 * t254;
+        let t287 = dqr7 * t253;
+        let t288 = t186 * t254;
+        let t289 = t184 * t253;
+        let t290 = t187 * t253;
+        let t291 = t185 * t254;
+        let t292 = t186 * t253;
+        let t293 = t184 * t254;
+        let t294 = fma(p.ls, t229, -t230);
+        let t295 = fma(p.ls, t233, t231);
+        let t296 = fma(p.ls, t235, -t234);
+        let t297 = fma(c_qr7, t235, -t284) - fma(t51, t285, t284)
+            - (fma(s_qr7, t239, t286) + fma(-t50, t287, t286));
+        let t298 = fma(-t240, t253, c_qr7 * t236) - fma(t238, t254, s_qr7 * t237);
+        let t299 = t236 * t253;
+        let t300 = t237 * t254;
+        let t301 = fma(c_qr7, t233, -t299) - fma(t240, t285, t299)
+            - (fma(s_qr7, t242, t300) + fma(-t238, t287, t300));
+        let t302 = fma(s_qr7, t243, t288) + fma(-t46, t287, t288)
+            + (fma(c_qr7, t229, -t289) - fma(t47, t285, t289));
+        let t303 = fma(-t238, t253, c_qr7 * t237) + fma(t240, t254, s_qr7 * t236);
+        let t304 = fma(s_qr7, t240, c_qr7 * t238);
+        let t305 = fma(c_qr7, t239, -t290) - fma(t50, t285, t290)
+            + (fma(s_qr7, t235, t291) + fma(-t51, t287, t291));
+        let t306 = fma(-s_qr7, t238, c_qr7 * t240);
+        let t307 = t237 * t253;
+        let t308 = t236 * t254;
+        let t309 = fma(c_qr7, t242, -t307) - fma(t238, t285, t307)
+            + (fma(s_qr7, t233, t308) + fma(-t240, t287, t308));
+        let t310 = fma(c_qr7, t243, -t292) - fma(t46, t285, t292)
+            - (fma(s_qr7, t229, t293) + fma(-t47, t287, t293));
+        let t311 = dqr8 * c_qr8;
+        let t312 = dqr8 * s_qr8;
+        let t313 = fma(t42, t311, s_qr8 * t135) - fma(-t53, t312, c_qr8 * t256);
+        let t314 = fma(-t57, t312, c_qr8 * t258) + fma(-s_qr8, t137, t45 * t311);
+        let t315 = fma(t53, t311, s_qr8 * t256) + fma(-t42, t312, c_qr8 * t135);
+        let t316 = fma(t45, t312, c_qr8 * t137) + fma(t57, t311, s_qr8 * t258);
+        let t317 = fma(-c_qr8, t269, s_qr8 * t143);
+        let t318 = t259 + fma(-p.fy, t317, p.fx * t277);
+        let t319 = fma(-c_qr8, t272, s_qr8 * t146);
+        let t320 = fma(-p.fy, t319, p.fx * t280) - t260;
+        let t321 = fma(c_qr8, t274, t41 * s_qr8);
+        let t322 = fma(-p.fy, t321, p.fx * t282) - t261;
+        let t323 = t52 * c_qr8;
+        let t324 = fma(-t53, p.fx, p.fy * t323);
+        let t325 = t262 + t324;
+        let t326 = t61 * p.fy;
+        let t327 = fma(-s_qr8, t144, c_qr8 * t268);
+        let t328 = fma(-p.fy, t327, p.fx * t276) - t263;
+        let t329 = fma(s_qr8, t147, c_qr8 * t271);
+        let t330 = t264 + fma(p.fy, t329, p.fx * t279);
+        let t331 = fma(-s_qr8, t145, c_qr8 * t270);
+        let t332 = fma(-p.fy, t331, p.fx * t278) - t265;
+        let t333 = fma(-t44, s_qr8, c_qr8 * t273);
+        let t334 = fma(-p.fy, t333, p.fx * t281) - t266;
+        let t335 = c_qr8 * t275;
+        let t336 = fma(-p.fy, t335, p.fx * t283) - t267;
+        let t337 = t55 * c_qr8;
+        let t338 = fma(p.fy, t337, t57 * p.fx);
+        let t339 = t63 * p.fy;
+        let t340 = fma(c_qr8, t143, s_qr8 * t269);
+        let t341 = fma(s_qr8, t268, c_qr8 * t144);
+        let t342 = fma(c_qr8, t146, s_qr8 * t272);
+        let t343 = fma(-c_qr8, t147, s_qr8 * t271);
+        let t344 = fma(s_qr8, t270, c_qr8 * t145);
+        let t345 = fma(-s_qr8, t274, t41 * c_qr8);
+        let t346 = fma(s_qr8, t273, t44 * c_qr8);
+        let t347 = t52 * s_qr8;
+        let t348 = s_qr8 * t275;
+        let t349 = t55 * s_qr8;
+        let t350 = t135 * t311;
+        let t351 = dqr8 * t312;
+        let t352 = t256 * t312;
+        let t353 = dqr8 * t311;
+        let t354 = t258 * t312;
+        let t355 = t137 * t311;
+        let t356 = t256 * t311;
+        let t357 = t135 * t312;
+        let t358 = t137 * t312;
+        let t359 = t258 * t311;
+        let t360 = fma(s_qr8, t171, t350) + fma(-t42, t351, t350)
+            - (fma(c_qr8, t302, -t352) - fma(t53, t353, t352));
+        let t361 = t298 * t312;
+        let t362 = t167 * t311;
+        let t363 = fma(c_qr8, t301, -t361) - fma(t306, t353, t361)
+            + (fma(-s_qr8, t174, t362) + fma(-t169, t351, t362));
+        let t364 = fma(c_qr8, t297, -t354) - fma(t57, t353, t354)
+            - (fma(t45, t351, t355) + fma(s_qr8, t170, t355));
+        let t365 = fma(-t306, t312, c_qr8 * t298) + fma(t169, t311, s_qr8 * t167);
+        let t366 = fma(-t169, t312, c_qr8 * t167) - fma(t306, t311, s_qr8 * t298);
+        let t367 = fma(-s_qr8, t306, c_qr8 * t169);
+        let t368 = fma(s_qr8, t302, t356) + fma(-t53, t351, t356)
+            + (fma(c_qr8, t171, -t357) - fma(t42, t353, t357));
+        let t369 = t167 * t312;
+        let t370 = t298 * t311;
+        let t371 = fma(c_qr8, t174, t369) + fma(t169, t353, t369)
+            + (fma(s_qr8, t301, t370) + fma(-t306, t351, t370));
+        let t372 = fma(c_qr8, t170, -t358) + fma(t45, t353, -t358)
+            + (fma(s_qr8, t297, t359) + fma(-t57, t351, t359));
+        let t373 = fma(s_qr8, t169, c_qr8 * t306);
+        let t374 = p.mf * (t294 + fma(-p.fy, t360, p.fx * t310));
+        let t375 = p.mf * (fma(-p.fy, t363, p.fx * t309) - t295);
+        let t376 = p.mf * (fma(-p.fy, t364, p.fx * t305) - t296);
+        let t377 = p.g * p.mf;
+        let t378 = p.mf * t318;
+        let t379 = p.mf * t328;
+        let t380 = p.mf * t320;
+        let t381 = p.mf * t330;
+        let t382 = p.mf * t332;
+        [
+            t255, t257, t259, t260, t261, t262, t263, t264, t265, t266, t267, t276, t277, t278,
+            t279, t280, t281, t282, t283, t294, t295, t296, t303, t304, t305, t306, t309, t310,
+            t313, t314, t315, t316, t317, t318, t319, t320, t321, t322, t323, t324, t325, t326,
+            t327, t328, t329, t330, t331, t332, t333, t334, t335, t336, t337, t338, t339, t340,
+            t341, t342, t343, t344, t345, t346, t347, t348, t349, t360, t363, t364, t365, t366,
+            t367, t368, t371, t372, t373, t374, t375, t376, t377, t378, t379, t380, t381, t382,
+        ]
+    };
+    let [t383, t384, t385, t386, t387, t388, t391, t392, t393, t394, t395, t396, t397,
+    t398, t399, t400, t402, t404, t405, t406, t407, t408, t409, t410, t411, t412, t413,
+    t414, t415, t416, t417, t418, t419, t420, t421, t423, t425, t428, t429, t430, t431,
+    t432, t435, t436, t437, t438, t439, t440, t441, t442, t443, t444, t445, t446, t447,
+    t448, t449, t450, t451, t452, t453, t454, t455, t456, t457, t459, t461, t462, t463,
+    t464, t465, t466, t467, t468, t469, t470, t471, t472, t473, t474, t475, t476, t479,
+    t481, t485, t486, t487, t488, t489, t490, t491, t492, t493, t494, t495, t496, t497,
+    t498, t499, t500, t501, t502, t503, t504, t505, t506, t507, t508, t509, t510] = {
+        let t383 = p.mf * t322;
+        let t384 = p.mf * t334;
+        let t385 = p.mf * t325;
+        let t386 = p.mf * t336;
+        let t387 = p.mf * t324;
+        let t388 = p.mf * t338;
+        let t389 = dqr9 * s_qr9;
+        let t390 = dqr9 * c_qr9;
+        let t391 = fma(-t52, t389, c_qr9 * t255) + fma(t60, t390, s_qr9 * t313);
+        let t392 = fma(-t55, t389, c_qr9 * t257) + fma(t62, t390, s_qr9 * t314);
+        let t393 = fma(-t60, t389, c_qr9 * t313) - fma(t52, t390, s_qr9 * t255);
+        let t394 = fma(-t62, t389, c_qr9 * t314) - fma(t55, t390, s_qr9 * t257);
+        let t395 = fma(s_qr9, t317, c_qr9 * t277);
+        let t396 = fma(p.ex, t395, t259 + fma(-p.my, t317, p.mx * t277));
+        let t397 = fma(s_qr9, t319, c_qr9 * t280);
+        let t398 = fma(p.ex, t397, fma(-p.my, t319, p.mx * t280) - t260);
+        let t399 = fma(s_qr9, t321, c_qr9 * t282);
+        let t400 = fma(p.ex, t399, fma(-p.my, t321, p.mx * t282) - t261);
+        let t401 = fma(-t53, p.mx, p.my * t323);
+        let t402 = fma(s_qr9, t323, t53 * c_qr9);
+        let t403 = p.ex * t402;
+        let t404 = t262 + t401 - t403;
+        let t405 = t401 - t403;
+        let t406 = fma(-t61, p.my, p.ex * (t61 * s_qr9));
+        let t407 = t65 * p.ex;
+        let t408 = fma(s_qr9, t327, c_qr9 * t276);
+        let t409 = fma(p.ex, t408, fma(-p.my, t327, p.mx * t276) - t263);
+        let t410 = fma(-s_qr9, t329, c_qr9 * t279);
+        let t411 = fma(p.ex, t410, t264 + fma(p.my, t329, p.mx * t279));
+        let t412 = fma(s_qr9, t331, c_qr9 * t278);
+        let t413 = fma(p.ex, t412, fma(-p.my, t331, p.mx * t278) - t265);
+        let t414 = fma(s_qr9, t333, c_qr9 * t281);
+        let t415 = fma(p.ex, t414, fma(-p.my, t333, p.mx * t281) - t266);
+        let t416 = fma(s_qr9, t335, c_qr9 * t283);
+        let t417 = fma(p.ex, t416, fma(-p.my, t335, p.mx * t283) - t267);
+        let t418 = fma(-s_qr9, t337, t57 * c_qr9);
+        let t419 = fma(p.ex, t418, fma(p.my, t337, t57 * p.mx));
+        let t420 = fma(-t63, p.my, p.ex * (t63 * s_qr9));
+        let t421 = t67 * p.ex;
+        let t422 = t255 * t389;
+        let t423 = dqr9 * t390;
+        let t424 = t313 * t390;
+        let t425 = dqr9 * t389;
+        let t426 = t257 * t389;
+        let t427 = t314 * t390;
+        let t428 = t314 * t389;
+        let t429 = t257 * t390;
+        let t430 = t313 * t389;
+        let t431 = t255 * t390;
+        let t432 = fma(c_qr9, t310, -t422) - fma(t52, t423, t422)
+            + (fma(s_qr9, t360, t424) + fma(-t60, t425, t424));
+        let t433 = t303 * t389;
+        let t434 = t365 * t390;
+        let t435 = fma(c_qr9, t309, -t433) - fma(t304, t423, t433)
+            + (fma(s_qr9, t363, t434) + fma(-t373, t425, t434));
+        let t436 = fma(c_qr9, t305, -t426) - fma(t55, t423, t426)
+            + (fma(s_qr9, t364, t427) + fma(-t62, t425, t427));
+        let t437 = fma(-t373, t389, c_qr9 * t365) - fma(t304, t390, s_qr9 * t303);
+        let t438 = t365 * t389;
+        let t439 = t303 * t390;
+        let t440 = fma(-t304, t389, c_qr9 * t303) + fma(t373, t390, s_qr9 * t365);
+        let t441 = fma(s_qr9, t373, c_qr9 * t304);
+        let t442 = fma(-s_qr9, t304, c_qr9 * t373);
+        let t443 = p.me * fma(p.ex, t432, t294 + fma(-p.my, t360, p.mx * t310));
+        let t444 = p.me * fma(p.ex, t435, fma(-p.my, t363, p.mx * t309) - t295);
+        let t445 = p.me * fma(p.ex, t436, fma(-p.my, t364, p.mx * t305) - t296);
+        let t446 = p.g * p.me;
+        let t447 = p.me * t396;
+        let t448 = p.me * t409;
+        let t449 = p.me * t398;
+        let t450 = p.me * t411;
+        let t451 = p.me * t413;
+        let t452 = p.me * t400;
+        let t453 = p.me * t415;
+        let t454 = p.me * t404;
+        let t455 = p.me * t417;
+        let t456 = p.me * t405;
+        let t457 = p.me * t419;
+        let t458 = s_ql3 * t19;
+        let t459 = p.l3 * t458;
+        let t460 = c_ql3 * t19;
+        let t461 = p.l3 * t460;
+        let t462 = fma(-t21, t31, s_ql3 * t37);
+        let t463 = p.l3 * t462;
+        let t464 = fma(c_ql3, t37, t21 * t34);
+        let t465 = p.l3 * t464;
+        let t466 = fma(T::lit(2.0), t459, p.l2 * (s_ql2 * t18));
+        let t467 = fma(-p.l2, c_ql2 * t18, (-T::lit(2.0)) * t461);
+        let t468 = dql4 * s_ql4;
+        let t469 = fma(s_ql3, t468, t31 * c_ql4);
+        let t470 = dql4 * c_ql4;
+        let t471 = fma(-t31, s_ql4, s_ql3 * t470);
+        let t472 = fma(-c_ql3, t468, t34 * c_ql4);
+        let t473 = fma(t34, s_ql4, c_ql3 * t470);
+        let t474 = c_ql4 * t460;
+        let t475 = c_ql4 * t458;
+        let t476 = c_ql3 * s_ql4;
+        let t477 = s_ql4 * t460;
+        let t478 = s_ql4 * t458;
+        let t479 = dql4 * t468;
+        let t480 = t31 * t468;
+        let t481 = dql4 * t470;
+        let t482 = t34 * t468;
+        let t483 = t31 * t470;
+        let t484 = t34 * t470;
+        let t485 = fma(c_ql4, t464, -t480) + fma(s_ql3, t481, -t480);
+        let t486 = fma(c_ql4, t462, -t482) - fma(c_ql3, t481, t482);
+        let t487 = fma(s_ql3, t479, t483) + fma(s_ql4, t464, t483);
+        let t488 = fma(-c_ql3, t479, t484) + fma(s_ql4, t462, t484);
+        let t489 = dql5 * s_ql5;
+        let t490 = dql5 * c_ql5;
+        let t491 = fma(-c_ql3, t489, t34 * c_ql5) - fma(t69, t490, s_ql5 * t471);
+        let t492 = fma(c_ql3, t490, t34 * s_ql5) + fma(-t69, t489, c_ql5 * t471);
+        let t493 = fma(-s_ql5, t468, c_ql4 * t490);
+        let t494 = fma(c_ql4, t489, c_ql5 * t468);
+        let t495 = p.ct * t474;
+        let t496 = p.ct * t69;
+        let t497 = p.ct * t475;
+        let t498 = p.ct * t476;
+        let t499 = p.ct * c_ql4;
+        let t500 = fma(-c_ql5, t477, s_ql5 * t458);
+        let t501 = fma(c_ql5, t478, s_ql5 * t460);
+        let t502 = s_ql4 * c_ql5;
+        let t503 = t68 * c_ql5;
+        let t504 = t70 * c_ql5;
+        let t505 = fma(-c_ql5, t460, s_ql5 * t478);
+        let t506 = fma(s_ql5, t477, c_ql5 * t458);
+        let t507 = fma(-t68, t506, t70 * t505);
+        let t508 = t70 * s_ql5;
+        let t509 = t68 * s_ql5;
+        let t510 = s_ql4 * s_ql5;
+        [
+            t383, t384, t385, t386, t387, t388, t391, t392, t393, t394, t395, t396, t397, t398,
+            t399, t400, t402, t404, t405, t406, t407, t408, t409, t410, t411, t412, t413, t414,
+            t415, t416, t417, t418, t419, t420, t421, t423, t425, t428, t429, t430, t431, t432,
+            t435, t436, t437, t438, t439, t440, t441, t442, t443, t444, t445, t446, t447, t448,
+            t449, t450, t451, t452, t453, t454, t455, t456, t457, t459, t461, t462, t463, t464,
+            t465, t466, t467, t468, t469, t470, t471, t472, t473, t474, t475, t476, t479, t481,
+            t485, t486, t487, t488, t489, t490, t491, t492, t493, t494, t495, t496, t497, t498,
+            t499, t500, t501, t502, t503, t504, t505, t506, t507, t508, t509, t510,
+        ]
+    };
+    let [t511, t524, t525, t526, t527, t528, t529, t530, t531, t532, t533, t534, t535,
+    t536, t537, t540, t541, t542, t543, t544, t546, t547, t549, t550, t551, t552, t554,
+    t555, t557, t558, t560, t561, t562, t563, t565, t566, t567, t568, t569, t570, t585,
+    t586, t587, t589, t590, t591, t592, t593, t594, t595, t596, t598, t599, t600, t601,
+    t602, t603, t604, t605, t606, t607, t608, t609, t610, t611, t612, t613, t614, t615,
+    t616, t617, t618, t619, t620, t621, t622, t623, t624, t625, t626, t627, t628, t629,
+    t630, t631, t632, t633, t634, t635, t636, t637, t638] = {
+        let t511 = fma(s_ql4, t510, fma(t68, t509, t70 * t508));
+        let t512 = t468 * t489;
+        let t513 = dql5 * t490;
+        let t514 = t34 * t490;
+        let t515 = dql5 * t489;
+        let t516 = t471 * t489;
+        let t517 = t31 * t490;
+        let t518 = t473 * t489;
+        let t519 = t473 * t490;
+        let t520 = t31 * t489;
+        let t521 = t34 * t489;
+        let t522 = t471 * t490;
+        let t523 = t468 * t490;
+        let t524 = fma(-t31, s_ql5, s_ql3 * t490) - fma(-t476, t489, c_ql5 * t473);
+        let t525 = c_ql5 * t476;
+        let t526 = t73 - t525;
+        let t527 = fma(c_ql5, t481, -t512) + fma(c_ql4, t513, -t512);
+        let t528 = fma(s_ql5, t462, t514) + fma(-c_ql3, t515, t514)
+            - (fma(c_ql5, t487, t516) + fma(t69, t513, t516));
+        let t529 = fma(t476, t490, s_ql5 * t473) - fma(s_ql3, t489, t31 * c_ql5);
+        let t530 = fma(s_ql5, t476, s_ql3 * c_ql5);
+        let t531 = fma(s_ql3, t515, t517) + fma(s_ql5, t464, t517)
+            + (fma(c_ql5, t488, -t518) - fma(t476, t513, t518));
+        let t532 = fma(s_ql5, t488, t519) + fma(-t476, t515, t519)
+            - (fma(c_ql5, t464, -t520) + fma(s_ql3, t513, -t520));
+        let t533 = fma(c_ql5, t462, -t521) - fma(c_ql3, t513, t521)
+            - (fma(-s_ql5, t487, t522) + fma(-t69, t515, t522));
+        let t534 = fma(c_ql4, t515, t523) + fma(s_ql5, t481, t523);
+        let t535 = p.mt * (p.ct * t485);
+        let t536 = p.mt * (p.ct * t486);
+        let t537 = p.itz * t507;
+        let t538 = dql6 * c_ql6;
+        let t539 = dql6 * s_ql6;
+        let t540 = fma(t71, t538, s_ql6 * t491) - fma(t68, t539, c_ql6 * t469);
+        let t541 = fma(t74, t538, s_ql6 * t493) + fma(-s_ql4, t539, c_ql6 * t470);
+        let t542 = fma(-t71, t539, c_ql6 * t491) - fma(-s_ql6, t469, t68 * t538);
+        let t543 = fma(s_ql4, t538, s_ql6 * t470) - fma(-t74, t539, c_ql6 * t493);
+        let t544 = fma(-c_ql6, t474, s_ql6 * t506);
+        let t545 = p.lt * t474;
+        let t546 = fma(p.cs, t544, -t545);
+        let t547 = fma(t69, c_ql6, s_ql6 * t509);
+        let t548 = p.lt * t69;
+        let t549 = fma(p.cs, t547, t548);
+        let t550 = t72 * s_ql6;
+        let t551 = p.cs * t550;
+        let t552 = p.cs * t76;
+        let t553 = p.lt * t475;
+        let t554 = fma(-s_ql6, t505, c_ql6 * t475);
+        let t555 = fma(p.cs, t554, t553);
+        let t556 = p.lt * t476;
+        let t557 = fma(s_ql6, t508, c_ql6 * t476);
+        let t558 = fma(p.cs, t557, t556);
+        let t559 = p.lt * c_ql4;
+        let t560 = fma(-s_ql6, t510, c_ql4 * c_ql6);
+        let t561 = fma(p.cs, t560, t559);
+        let t562 = t75 * s_ql6;
+        let t563 = p.cs * t562;
+        let t564 = t78 - t79;
+        let t565 = p.cs * t564;
+        let t566 = fma(s_ql6, t475, c_ql6 * t505);
+        let t567 = fma(s_ql6, t474, c_ql6 * t506);
+        let t568 = fma(c_ql6, t510, c_ql4 * s_ql6);
+        let t569 = fma(-s_ql6, t476, c_ql6 * t508);
+        let t570 = fma(-c_ql6, t509, t69 * s_ql6);
+        let t571 = t75 * c_ql6;
+        let t572 = t72 * c_ql6;
+        let t573 = t491 * t538;
+        let t574 = dql6 * t539;
+        let t575 = t469 * t539;
+        let t576 = dql6 * t538;
+        let t577 = t472 * t539;
+        let t578 = t493 * t538;
+        let t579 = t470 * t539;
+        let t580 = t470 * t538;
+        let t581 = t493 * t539;
+        let t582 = t472 * t538;
+        let t583 = t491 * t539;
+        let t584 = t469 * t538;
+        let t585 = fma(s_ql6, t533, t573) + fma(-t71, t574, t573)
+            - (fma(c_ql6, t485, -t575) + fma(t68, t576, -t575));
+        let t586 = p.lt * t485;
+        let t587 = p.lt * t486;
+        let t588 = t529 * t538;
+        let t589 = fma(c_ql6, t486, -t577) - fma(t70, t576, t577)
+            - (fma(s_ql6, t532, t588) + fma(-t530, t574, t588));
+        let t590 = p.lt * t479;
+        let t591 = fma(-s_ql6, t534, t578) + fma(-t74, t574, t578)
+            - (fma(c_ql6, t479, t579) + fma(s_ql4, t576, t579));
+        let t592 = fma(-t70, t539, c_ql6 * t472) - fma(t530, t538, s_ql6 * t529);
+        let t593 = fma(t70, t538, s_ql6 * t472) + fma(-t530, t539, c_ql6 * t529);
+        let t594 = fma(c_ql6, t530, t70 * s_ql6);
+        let t595 = fma(-s_ql6, t479, t580) + fma(-s_ql4, t574, t580)
+            + (fma(c_ql6, t534, t581) + fma(t74, t576, t581));
+        let t596 = fma(-s_ql6, t530, t70 * c_ql6);
+        let t597 = t529 * t539;
+        let t598 = fma(c_ql6, t532, -t597) - fma(t530, t576, t597)
+            + (fma(s_ql6, t486, t582) + fma(-t70, t574, t582));
+        let t599 = fma(c_ql6, t533, -t583) - fma(t71, t576, t583)
+            + (fma(t68, t574, t584) + fma(s_ql6, t485, t584));
+        let t600 = p.ms * fma(p.cs, t585, -t586);
+        let t601 = p.ms * fma(p.cs, t589, t587);
+        let t602 = p.ms * fma(p.cs, t591, -t590);
+        let t603 = p.ms * t546;
+        let t604 = p.ms * t555;
+        let t605 = p.ms * t549;
+        let t606 = p.ms * t558;
+        let t607 = p.ms * t561;
+        let t608 = dql7 * s_ql7;
+        let t609 = dql7 * c_ql7;
+        let t610 = fma(-t76, t608, c_ql7 * t542) - fma(t77, t609, s_ql7 * t540);
+        let t611 = fma(t76, t609, s_ql7 * t542) + fma(-t77, t608, c_ql7 * t540);
+        let t612 = fma(-t80, t608, c_ql7 * t543) + fma(t81, t609, s_ql7 * t541);
+        let t613 = fma(-t81, t608, c_ql7 * t541) - fma(t80, t609, s_ql7 * t543);
+        let t614 = fma(p.ls, t544, -t545);
+        let t615 = fma(p.ls, t547, t548);
+        let t616 = p.ls * t550;
+        let t617 = p.ls * t76;
+        let t618 = fma(p.ls, t554, t553);
+        let t619 = fma(p.ls, t557, t556);
+        let t620 = fma(p.ls, t560, t559);
+        let t621 = p.ls * t562;
+        let t622 = p.ls * t564;
+        let t623 = fma(-s_ql7, t566, c_ql7 * t554);
+        let t624 = fma(c_ql7, t544, s_ql7 * t567);
+        let t625 = fma(-s_ql7, t568, c_ql7 * t560);
+        let t626 = fma(s_ql7, t569, c_ql7 * t557);
+        let t627 = fma(-c_ql7, t547, s_ql7 * t570);
+        let t628 = fma(s_ql7, t571, c_ql7 * t562);
+        let t629 = fma(c_ql7, t550, s_ql7 * t572);
+        let t630 = fma(c_ql7, t564, -t84);
+        let t631 = fma(s_ql7, t554, c_ql7 * t566);
+        let t632 = fma(-s_ql7, t544, c_ql7 * t567);
+        let t633 = fma(s_ql7, t560, c_ql7 * t568);
+        let t634 = fma(-s_ql7, t557, c_ql7 * t569);
+        let t635 = fma(s_ql7, t547, c_ql7 * t570);
+        let t636 = fma(-c_ql7, t571, s_ql7 * t562);
+        let t637 = fma(-c_ql7, t572, s_ql7 * t550);
+        let t638 = fma(s_ql7, t564, t86);
+        [
+            t511, t524, t525, t526, t527, t528, t529, t530, t531, t532, t533, t534, t535, t536,
+            t537, t540, t541, t542, t543, t544, t546, t547, t549, t550, t551, t552, t554, t555,
+            t557, t558, t560, t561, t562, t563, t565, t566, t567, t568, t569, t570, t585, t586,
+            t587, t589, t590, t591, t592, t593, t594, t595, t596, t598, t599, t600, t601, t602,
+            t603, t604, t605, t606, t607, t608, t609, t610, t611, t612, t613, t614, t615, t616,
+            t617, t618, t619, t620, t621, t622, t623, t624, t625, t626, t627, t628, t629, t630,
+            t631, t632, t633, t634, t635, t636, t637, t638,
+        ]
+    };
+    let [t649, t650, t651, t658, t659, t660, t661, t664, t665, t668, t669, t670, t671,
+    t672, t673, t674, t675, t676, t677, t678, t679, t680, t681, t682, t683, t684, t685,
+    t686, t687, t688, t689, t690, t691, t692, t693, t694, t695, t696, t697, t698, t699,
+    t700, t701, t702, t703, t704, t715, t718, t719, t720, t721, t722, t723, t726, t727,
+    t728, t729, t730, t731, t732, t733, t734, t735, t736, t737, t738, t739, t740, t741,
+    t742, t743, t744, t745, t746, t747, t748, t749, t750, t751, t752, t753, t754, t756,
+    t758, t759, t760, t761, t762, t763, t764, t765, t766] = {
+        let t639 = t541 * t608;
+        let t640 = dql7 * t609;
+        let t641 = t543 * t609;
+        let t642 = dql7 * t608;
+        let t643 = t542 * t609;
+        let t644 = t540 * t608;
+        let t645 = t543 * t608;
+        let t646 = t541 * t609;
+        let t647 = t542 * t608;
+        let t648 = t540 * t609;
+        let t649 = fma(p.ls, t585, -t586);
+        let t650 = fma(p.ls, t589, t587);
+        let t651 = fma(p.ls, t591, -t590);
+        let t652 = fma(c_ql7, t591, -t639) - fma(t81, t640, t639)
+            - (fma(s_ql7, t595, t641) + fma(-t80, t642, t641));
+        let t653 = fma(-t596, t608, c_ql7 * t592) - fma(t594, t609, s_ql7 * t593);
+        let t654 = t592 * t608;
+        let t655 = t593 * t609;
+        let t656 = fma(c_ql7, t589, -t654) - fma(t596, t640, t654)
+            - (fma(s_ql7, t598, t655) + fma(-t594, t642, t655));
+        let t657 = fma(s_ql7, t599, t643) + fma(-t76, t642, t643)
+            + (fma(c_ql7, t585, -t644) - fma(t77, t640, t644));
+        let t658 = fma(-t594, t608, c_ql7 * t593) + fma(t596, t609, s_ql7 * t592);
+        let t659 = fma(s_ql7, t596, c_ql7 * t594);
+        let t660 = fma(c_ql7, t595, -t645) - fma(t80, t640, t645)
+            + (fma(s_ql7, t591, t646) + fma(-t81, t642, t646));
+        let t661 = fma(-s_ql7, t594, c_ql7 * t596);
+        let t662 = t593 * t608;
+        let t663 = t592 * t609;
+        let t664 = fma(c_ql7, t598, -t662) - fma(t594, t640, t662)
+            + (fma(s_ql7, t589, t663) + fma(-t596, t642, t663));
+        let t665 = fma(c_ql7, t599, -t647) - fma(t76, t640, t647)
+            - (fma(s_ql7, t585, t648) + fma(-t77, t642, t648));
+        let t666 = dql8 * c_ql8;
+        let t667 = dql8 * s_ql8;
+        let t668 = fma(t72, t666, s_ql8 * t492) - fma(-t83, t667, c_ql8 * t611);
+        let t669 = fma(-t87, t667, c_ql8 * t613) + fma(-s_ql8, t494, t75 * t666);
+        let t670 = fma(t83, t666, s_ql8 * t611) + fma(-t72, t667, c_ql8 * t492);
+        let t671 = fma(t75, t667, c_ql8 * t494) + fma(t87, t666, s_ql8 * t613);
+        let t672 = fma(-c_ql8, t624, s_ql8 * t500);
+        let t673 = t614 + fma(-p.fy, t672, p.fx * t632);
+        let t674 = fma(-c_ql8, t627, s_ql8 * t503);
+        let t675 = fma(-p.fy, t674, p.fx * t635) - t615;
+        let t676 = fma(c_ql8, t629, t71 * s_ql8);
+        let t677 = fma(-p.fy, t676, p.fx * t637) - t616;
+        let t678 = t82 * c_ql8;
+        let t679 = fma(-p.fx, t83, p.fy * t678);
+        let t680 = t617 + t679;
+        let t681 = p.fy * t91;
+        let t682 = fma(-s_ql8, t501, c_ql8 * t623);
+        let t683 = fma(-p.fy, t682, p.fx * t631) - t618;
+        let t684 = fma(s_ql8, t504, c_ql8 * t626);
+        let t685 = t619 + fma(p.fy, t684, p.fx * t634);
+        let t686 = fma(-s_ql8, t502, c_ql8 * t625);
+        let t687 = fma(-p.fy, t686, p.fx * t633) - t620;
+        let t688 = fma(-t74, s_ql8, c_ql8 * t628);
+        let t689 = fma(-p.fy, t688, p.fx * t636) - t621;
+        let t690 = c_ql8 * t630;
+        let t691 = fma(-p.fy, t690, p.fx * t638) - t622;
+        let t692 = t85 * c_ql8;
+        let t693 = fma(p.fy, t692, p.fx * t87);
+        let t694 = p.fy * t93;
+        let t695 = fma(c_ql8, t500, s_ql8 * t624);
+        let t696 = fma(s_ql8, t623, c_ql8 * t501);
+        let t697 = fma(c_ql8, t503, s_ql8 * t627);
+        let t698 = fma(-c_ql8, t504, s_ql8 * t626);
+        let t699 = fma(s_ql8, t625, c_ql8 * t502);
+        let t700 = fma(-s_ql8, t629, t71 * c_ql8);
+        let t701 = fma(s_ql8, t628, t74 * c_ql8);
+        let t702 = t82 * s_ql8;
+        let t703 = s_ql8 * t630;
+        let t704 = t85 * s_ql8;
+        let t705 = t492 * t666;
+        let t706 = dql8 * t667;
+        let t707 = t611 * t667;
+        let t708 = dql8 * t666;
+        let t709 = t613 * t667;
+        let t710 = t494 * t666;
+        let t711 = t611 * t666;
+        let t712 = t492 * t667;
+        let t713 = t494 * t667;
+        let t714 = t613 * t666;
+        let t715 = fma(s_ql8, t528, t705) + fma(-t72, t706, t705)
+            - (fma(c_ql8, t657, -t707) - fma(t83, t708, t707));
+        let t716 = t653 * t667;
+        let t717 = t524 * t666;
+        let t718 = fma(c_ql8, t656, -t716) - fma(t661, t708, t716)
+            + (fma(-s_ql8, t531, t717) + fma(-t526, t706, t717));
+        let t719 = fma(c_ql8, t652, -t709) - fma(t87, t708, t709)
+            - (fma(t75, t706, t710) + fma(s_ql8, t527, t710));
+        let t720 = fma(-t661, t667, c_ql8 * t653) + fma(t526, t666, s_ql8 * t524);
+        let t721 = fma(-t526, t667, c_ql8 * t524) - fma(t661, t666, s_ql8 * t653);
+        let t722 = fma(-s_ql8, t661, c_ql8 * t526);
+        let t723 = fma(s_ql8, t657, t711) + fma(-t83, t706, t711)
+            + (fma(c_ql8, t528, -t712) - fma(t72, t708, t712));
+        let t724 = t524 * t667;
+        let t725 = t653 * t666;
+        let t726 = fma(c_ql8, t531, t724) + fma(t526, t708, t724)
+            + (fma(s_ql8, t656, t725) + fma(-t661, t706, t725));
+        let t727 = fma(c_ql8, t527, -t713) + fma(t75, t708, -t713)
+            + (fma(s_ql8, t652, t714) + fma(-t87, t706, t714));
+        let t728 = fma(s_ql8, t526, c_ql8 * t661);
+        let t729 = p.mf * (t649 + fma(-p.fy, t715, p.fx * t665));
+        let t730 = p.mf * (fma(-p.fy, t718, p.fx * t664) - t650);
+        let t731 = p.mf * (fma(-p.fy, t719, p.fx * t660) - t651);
+        let t732 = p.mf * t673;
+        let t733 = p.mf * t683;
+        let t734 = p.mf * t675;
+        let t735 = p.mf * t685;
+        let t736 = p.mf * t687;
+        let t737 = p.mf * t677;
+        let t738 = p.mf * t689;
+        let t739 = p.mf * t680;
+        let t740 = p.mf * t691;
+        let t741 = p.mf * t679;
+        let t742 = p.mf * t693;
+        let t743 = dql9 * s_ql9;
+        let t744 = dql9 * c_ql9;
+        let t745 = fma(-t82, t743, c_ql9 * t610) + fma(t90, t744, s_ql9 * t668);
+        let t746 = fma(-t85, t743, c_ql9 * t612) + fma(t92, t744, s_ql9 * t669);
+        let t747 = fma(-t90, t743, c_ql9 * t668) - fma(t82, t744, s_ql9 * t610);
+        let t748 = fma(-t92, t743, c_ql9 * t669) - fma(t85, t744, s_ql9 * t612);
+        let t749 = fma(s_ql9, t672, c_ql9 * t632);
+        let t750 = fma(p.ex, t749, t614 + fma(-p.my, t672, p.mx * t632));
+        let t751 = fma(s_ql9, t674, c_ql9 * t635);
+        let t752 = fma(p.ex, t751, fma(-p.my, t674, p.mx * t635) - t615);
+        let t753 = fma(s_ql9, t676, c_ql9 * t637);
+        let t754 = fma(p.ex, t753, fma(-p.my, t676, p.mx * t637) - t616);
+        let t755 = fma(-p.mx, t83, p.my * t678);
+        let t756 = fma(s_ql9, t678, t83 * c_ql9);
+        let t757 = p.ex * t756;
+        let t758 = t617 + t755 - t757;
+        let t759 = t755 - t757;
+        let t760 = fma(-p.my, t91, p.ex * (t91 * s_ql9));
+        let t761 = p.ex * t95;
+        let t762 = fma(s_ql9, t682, c_ql9 * t631);
+        let t763 = fma(p.ex, t762, fma(-p.my, t682, p.mx * t631) - t618);
+        let t764 = fma(-s_ql9, t684, c_ql9 * t634);
+        let t765 = fma(p.ex, t764, t619 + fma(p.my, t684, p.mx * t634));
+        let t766 = fma(s_ql9, t686, c_ql9 * t633);
+        [
+            t649, t650, t651, t658, t659, t660, t661, t664, t665, t668, t669, t670, t671, t672,
+            t673, t674, t675, t676, t677, t678, t679, t680, t681, t682, t683, t684, t685, t686,
+            t687, t688, t689, t690, t691, t692, t693, t694, t695, t696, t697, t698, t699, t700,
+            t701, t702, t703, t704, t715, t718, t719, t720, t721, t722, t723, t726, t727, t728,
+            t729, t730, t731, t732, t733, t734, t735, t736, t737, t738, t739, t740, t741, t742,
+            t743, t744, t745, t746, t747, t748, t749, t750, t751, t752, t753, t754, t756, t758,
+            t759, t760, t761, t762, t763, t764, t765, t766,
+        ]
+    };
+    let [t767, t768, t769, t770, t771, t772, t773, t774, t775, t777, t779, t782, t783,
+    t784, t785, t786, t789, t790, t791, t792, t793, t794, t795, t796, t797, t798, t799,
+    t800, t801, t802, t803, t804, t805, t806, t807, t808, t809, t810, t811, t813, t815,
+    t817, t819, t821, t823, t825, t826, t827, t828, t829, t830, t831, t832, t833, t834,
+    t835, t836, t837, t838, t839, t840, t841, t842, t843, t844, t845, t848, t849, t852,
+    t855, t857, t859, t861, t862, t863, t864, t865, t866, t868, t871, t874, t875, t878,
+    t880, t882, t885, t886, t887, t888, t889, t890, t891, t892, t893, t894] = {
+        let t767 = fma(p.ex, t766, fma(-p.my, t686, p.mx * t633) - t620);
+        let t768 = fma(s_ql9, t688, c_ql9 * t636);
+        let t769 = fma(p.ex, t768, fma(-p.my, t688, p.mx * t636) - t621);
+        let t770 = fma(s_ql9, t690, c_ql9 * t638);
+        let t771 = fma(p.ex, t770, fma(-p.my, t690, p.mx * t638) - t622);
+        let t772 = fma(-s_ql9, t692, t87 * c_ql9);
+        let t773 = fma(p.ex, t772, fma(p.my, t692, p.mx * t87));
+        let t774 = fma(-p.my, t93, p.ex * (t93 * s_ql9));
+        let t775 = p.ex * t97;
+        let t776 = t610 * t743;
+        let t777 = dql9 * t744;
+        let t778 = t668 * t744;
+        let t779 = dql9 * t743;
+        let t780 = t612 * t743;
+        let t781 = t669 * t744;
+        let t782 = t669 * t743;
+        let t783 = t612 * t744;
+        let t784 = t668 * t743;
+        let t785 = t610 * t744;
+        let t786 = fma(c_ql9, t665, -t776) - fma(t82, t777, t776)
+            + (fma(s_ql9, t715, t778) + fma(-t90, t779, t778));
+        let t787 = t658 * t743;
+        let t788 = t720 * t744;
+        let t789 = fma(c_ql9, t664, -t787) - fma(t659, t777, t787)
+            + (fma(s_ql9, t718, t788) + fma(-t728, t779, t788));
+        let t790 = fma(c_ql9, t660, -t780) - fma(t85, t777, t780)
+            + (fma(s_ql9, t719, t781) + fma(-t92, t779, t781));
+        let t791 = fma(-t728, t743, c_ql9 * t720) - fma(t659, t744, s_ql9 * t658);
+        let t792 = t720 * t743;
+        let t793 = t658 * t744;
+        let t794 = fma(-t659, t743, c_ql9 * t658) + fma(t728, t744, s_ql9 * t720);
+        let t795 = fma(s_ql9, t728, c_ql9 * t659);
+        let t796 = fma(-s_ql9, t659, c_ql9 * t728);
+        let t797 = p.me * fma(p.ex, t786, t649 + fma(-p.my, t715, p.mx * t665));
+        let t798 = p.me * fma(p.ex, t789, fma(-p.my, t718, p.mx * t664) - t650);
+        let t799 = p.me * fma(p.ex, t790, fma(-p.my, t719, p.mx * t660) - t651);
+        let t800 = p.me * t750;
+        let t801 = p.me * t763;
+        let t802 = p.me * t752;
+        let t803 = p.me * t765;
+        let t804 = p.me * t767;
+        let t805 = p.me * t754;
+        let t806 = p.me * t769;
+        let t807 = p.me * t758;
+        let t808 = p.me * t771;
+        let t809 = p.me * t759;
+        let t810 = p.me * t773;
+        let t811 = fma(-t144, t173, t41 * t143);
+        let t812 = p.ity * t811;
+        let t813 = fma(t118, t169, t42 * t117);
+        let t814 = p.itx * t813;
+        let t815 = fma(-t47, t211, t210 * t240);
+        let t816 = p.isz * t815;
+        let t817 = fma(-t144, t238, t46 * t143);
+        let t818 = p.isy * t817;
+        let t819 = fma(-t42, t188, t169 * t198);
+        let t820 = p.isx * t819;
+        let t821 = fma(t276, t373, t60 * t277);
+        let t822 = p.ifz * t821;
+        let t823 = fma(-t304, t341, t52 * t340);
+        let t824 = p.ify * t823;
+        let t825 = fma(t327, t367, t61 * t317);
+        let t826 = p.ifx * t825;
+        let t827 = p.i1 + fma(t0, t0 * p.m1, t3 * (t3 * p.m1))
+            + fma(t14, t14 * p.i3, fma(t102, p.m3 * t102, t100 * (p.m3 * t100)))
+            + fma(t13, t13 * p.i2, fma(t109, p.m2 * t109, t108 * (p.m2 * t108)))
+            + fma(
+                t150, t181,
+                fma(
+                    t811, t812,
+                    fma(t813, t814, fma(t140, p.mt * t140, t138 * (p.mt * t138))),
+                ),
+            )
+            + fma(
+                t815, t816,
+                fma(t817, t818, fma(t819, t820, fma(t199, t249, t190 * t248))),
+            )
+            + fma(
+                t821, t822,
+                fma(t823, t824, fma(t825, t826, fma(t328, t379, t318 * t378))),
+            );
+        let t828 = fma(t408, t442, t65 * t395);
+        let t829 = p.iez * t828;
+        let t830 = fma(-t341, t441, t64 * t340);
+        let t831 = p.iey * t830;
+        let t832 = fma(
+            t367,
+            fma(-s_qr9, t276, c_qr9 * t327),
+            t61 * fma(-s_qr9, t277, c_qr9 * t317),
+        );
+        let t833 = p.iex * t832;
+        let t834 = fma(c_qr4, t45, fma(-t119, t169, t39 * t42));
+        let t835 = fma(t51, t212, fma(-t47, t214, t213 * t240));
+        let t836 = fma(-t50, t145, fma(-t147, t238, t46 * t146));
+        let t837 = fma(t45, t204, fma(-t169, t201, t42 * t191));
+        let t838 = fma(t62, t278, fma(t279, t373, t60 * t280));
+        let t839 = fma(-t55, t344, fma(t304, t343, t52 * t342));
+        let t840 = fma(t63, t331, fma(-t329, t367, t61 * t319));
+        let t841 = fma(t67, t412, fma(t410, t442, t65 * t397));
+        let t842 = fma(-t66, t344, fma(t343, t441, t64 * t342));
+        let t843 = fma(
+            t63,
+            fma(-s_qr9, t278, c_qr9 * t331),
+            fma(
+                -t367,
+                fma(s_qr9, t279, c_qr9 * t329),
+                t61 * fma(-s_qr9, t280, c_qr9 * t319),
+            ),
+        );
+        let t844 = fma(t814, t834, t154 * t181)
+            + fma(
+                t816, t835,
+                fma(t818, t836, fma(t820, t837, -fma(t202, t249, t193 * t248))),
+            )
+            + fma(
+                t822, t838,
+                fma(t824, t839, fma(t826, t840, fma(t330, t379, t320 * t378))),
+            )
+            + fma(
+                t829, t841,
+                fma(t831, t842, fma(t833, t843, fma(t411, t448, t398 * t447))),
+            );
+        let t845 = fma(-t44, t50, fma(t173, t238, t41 * t46));
+        let t846 = t168 - t43;
+        let t847 = s_qr6 * t846;
+        let t848 = fma(t45, t206, fma(-t169, t847, t42 * t194));
+        let t849 = p.cs * t847;
+        let t850 = c_qr6 * t846;
+        let t851 = fma(-s_qr7, t847, c_qr7 * t850);
+        let t852 = fma(t62, t281, fma(t373, t851, t60 * t282));
+        let t853 = fma(s_qr7, t850, c_qr7 * t847);
+        let t854 = fma(s_qr8, t853, c_qr8 * t173);
+        let t855 = fma(-t55, t346, fma(t304, t854, t52 * t345));
+        let t856 = fma(-c_qr8, t853, s_qr8 * t173);
+        let t857 = fma(t63, t333, fma(t367, t856, t61 * t321));
+        let t858 = p.ls * t847;
+        let t859 = t858 + fma(-p.fy, t856, p.fx * t851);
+        let t860 = fma(s_qr9, t856, c_qr9 * t851);
+        let t861 = fma(t67, t414, fma(t442, t860, t65 * t399));
+        let t862 = fma(-t66, t346, fma(t441, t854, t64 * t345));
+        let t863 = fma(
+            t63,
+            fma(-s_qr9, t281, c_qr9 * t333),
+            fma(
+                t367,
+                fma(-s_qr9, t851, c_qr9 * t856),
+                t61 * fma(-s_qr9, t282, c_qr9 * t321),
+            ),
+        );
+        let t864 = fma(p.ex, t860, t858 + fma(-p.my, t856, p.mx * t851));
+        let t865 = t812 + fma(t818, t845, fma(t820, t848, -fma(t249, t849, t195 * t248)))
+            + fma(
+                t822, t852,
+                fma(t824, t855, fma(t826, t857, fma(t379, t859, t322 * t378))),
+            )
+            + fma(
+                t829, t861,
+                fma(t831, t862, fma(t833, t863, fma(t448, t864, t400 * t447))),
+            );
+        let t866 = p.cs * t238;
+        let t867 = fma(-t53, t60, t306 * t373);
+        let t868 = fma(t62, t283, t867);
+        let t869 = s_qr8 * t304;
+        let t870 = fma(t304, t869, t52 * t347);
+        let t871 = fma(-t55, t348, t870);
+        let t872 = p.ls * t238;
+        let t873 = c_qr8 * t304;
+        let t874 = fma(p.fy, t873, p.fx * t306);
+        let t875 = t872 + t874;
+        let t876 = fma(-s_qr9, t873, c_qr9 * t306);
+        let t877 = fma(-t65, t402, t442 * t876);
+        let t878 = fma(t67, t416, t877);
+        let t879 = fma(t441, t869, t64 * t347);
+        let t880 = fma(-t66, t348, t879);
+        let t881 = fma(
+            -t367,
+            fma(s_qr9, t306, c_qr9 * t873),
+            t61 * fma(-c_qr9, t323, t53 * s_qr9),
+        );
+        let t882 = fma(t63, fma(-s_qr9, t283, c_qr9 * t335), t881);
+        let t883 = fma(p.my, t873, p.mx * t306);
+        let t884 = p.ex * t876;
+        let t885 = t872 + t883 + t884;
+        let t886 = t816 + fma(-t249, t866, t196 * t248)
+            + fma(t822, t868, fma(t824, t871, fma(t379, t875, t325 * t378)))
+            + fma(
+                t829, t878,
+                fma(t831, t880, fma(t833, t882, fma(t448, t885, t404 * t447))),
+            );
+        let t887 = fma(t57, t62, t867);
+        let t888 = fma(t55, t349, t870);
+        let t889 = fma(t67, t418, t877);
+        let t890 = fma(t66, t349, t879);
+        let t891 = fma(-t63, fma(t57, s_qr9, c_qr9 * t337), t881);
+        let t892 = t883 + t884;
+        let t893 = fma(t822, t887, fma(t824, t888, fma(t379, t874, t324 * t378)))
+            + fma(
+                t829, t889,
+                fma(t831, t890, fma(t833, t891, fma(t448, t892, t405 * t447))),
+            );
+        let t894 = p.fy * t367;
+        [
+            t767, t768, t769, t770, t771, t772, t773, t774, t775, t777, t779, t782, t783, t784,
+            t785, t786, t789, t790, t791, t792, t793, t794, t795, t796, t797, t798, t799, t800,
+            t801, t802, t803, t804, t805, t806, t807, t808, t809, t810, t811, t813, t815, t817,
+            t819, t821, t823, t825, t826, t827, t828, t829, t830, t831, t832, t833, t834, t835,
+            t836, t837, t838, t839, t840, t841, t842, t843, t844, t845, t848, t849, t852, t855,
+            t857, t859, t861, t862, t863, t864, t865, t866, t868, t871, t874, t875, t878, t880,
+            t882, t885, t886, t887, t888, t889, t890, t891, t892, t893, t894,
+        ]
+    };
+    let [t895, t896, t897, t898, t899, t900, t901, t902, t903, t904, t905, t906, t907,
+    t908, t909, t910, t911, t912, t913, t914, t915, t916, t917, t918, t919, t920, t921,
+    t922, t923, t924, t925, t926, t927, t928, t929, t930, t931, t932, t933, t934, t935,
+    t936, t937, t938, t939, t940, t941, t942, t943, t944, t946, t948, t950, t952, t954,
+    t955, t956, t957, t958, t959, t960, t961, t962, t963, t964, t965, t966, t967, t968,
+    t969, t970, t971, t972, t973, t974, t975, t976, t977, t978, t981, t982, t985, t988,
+    t990, t992, t994, t995, t996, t997, t998, t999, t1001, t1004, t1007, t1008, t1011,
+    t1012, t1013, t1014, t1015, t1016, t1017, t1018, t1019, t1020, t1021, t1022] = {
+        let t895 = fma(-t62, t66, fma(-t373, t441, t64 * (t58 - t59)));
+        let t896 = fma(t63, t63 * c_qr9, fma(t367, c_qr9 * t367, t61 * (t61 * c_qr9)));
+        let t897 = fma(-p.my, t367, p.ex * (s_qr9 * t367));
+        let t898 = t826 - fma(t379, t894, t326 * t378)
+            + fma(t831, t895, fma(t833, t896, fma(t448, t897, t406 * t447)));
+        let t899 = p.ex * t442;
+        let t900 = t829 + fma(t448, t899, t407 * t447);
+        let t901 = p.isz * t835;
+        let t902 = p.isy * t836;
+        let t903 = p.isx * t837;
+        let t904 = p.ifz * t838;
+        let t905 = p.ify * t839;
+        let t906 = p.ifx * t840;
+        let t907 = p.iez * t841;
+        let t908 = p.iey * t842;
+        let t909 = p.iex * t843;
+        let t910 = fma(
+            t845, t902,
+            fma(t848, t903, fma(t207, t252, fma(t251, t849, t195 * t250))),
+        )
+            + fma(
+                t852, t904,
+                fma(
+                    t855, t905,
+                    fma(t857, t906, fma(t334, t382, fma(t381, t859, t322 * t380))),
+                ),
+            )
+            + fma(
+                t861, t907,
+                fma(
+                    t862, t908,
+                    fma(t863, t909, fma(t415, t451, fma(t450, t864, t400 * t449))),
+                ),
+            );
+        let t911 = t901 + fma(t209, t252, fma(-t196, t250, t251 * t866))
+            + fma(
+                t868, t904,
+                fma(t871, t905, fma(t336, t382, fma(t381, t875, t325 * t380))),
+            )
+            + fma(
+                t878, t907,
+                fma(
+                    t880, t908,
+                    fma(t882, t909, fma(t417, t451, fma(t450, t885, t404 * t449))),
+                ),
+            );
+        let t912 = fma(
+            t887, t904,
+            fma(t888, t905, fma(t338, t382, fma(t381, t874, t324 * t380))),
+        )
+            + fma(
+                t889, t907,
+                fma(
+                    t890, t908,
+                    fma(t891, t909, fma(t419, t451, fma(t450, t892, t405 * t449))),
+                ),
+            );
+        let t913 = t906 - fma(t339, t382, fma(t381, t894, t326 * t380))
+            + fma(
+                t895, t908,
+                fma(t896, t909, fma(t420, t451, fma(t450, t897, t406 * t449))),
+            );
+        let t914 = t907 + fma(t421, t451, fma(t450, t899, t407 * t449));
+        let t915 = p.ifz * t852;
+        let t916 = p.ify * t855;
+        let t917 = p.ifx * t857;
+        let t918 = p.mf * t859;
+        let t919 = p.iez * t861;
+        let t920 = p.iey * t862;
+        let t921 = p.iex * t863;
+        let t922 = p.me * t864;
+        let t923 = fma(
+            t868, t915,
+            fma(t871, t916, fma(t336, t384, fma(t875, t918, t325 * t383))),
+        )
+            + fma(
+                t878, t919,
+                fma(
+                    t880, t920,
+                    fma(t882, t921, fma(t417, t453, fma(t885, t922, t404 * t452))),
+                ),
+            );
+        let t924 = fma(
+            t887, t915,
+            fma(t888, t916, fma(t338, t384, fma(t874, t918, t324 * t383))),
+        )
+            + fma(
+                t889, t919,
+                fma(
+                    t890, t920,
+                    fma(t891, t921, fma(t419, t453, fma(t892, t922, t405 * t452))),
+                ),
+            );
+        let t925 = t917 - fma(t339, t384, fma(t894, t918, t326 * t383))
+            + fma(
+                t895, t920,
+                fma(t896, t921, fma(t420, t453, fma(t897, t922, t406 * t452))),
+            );
+        let t926 = t919 + fma(t421, t453, fma(t899, t922, t407 * t452));
+        let t927 = p.ifz * t868;
+        let t928 = p.ify * t871;
+        let t929 = p.mf * t875;
+        let t930 = p.iez * t878;
+        let t931 = p.iey * t880;
+        let t932 = p.iex * t882;
+        let t933 = p.me * t885;
+        let t934 = fma(
+            t887, t927,
+            fma(t888, t928, fma(t338, t386, fma(t874, t929, t324 * t385))),
+        )
+            + fma(
+                t889, t930,
+                fma(
+                    t890, t931,
+                    fma(t891, t932, fma(t419, t455, fma(t892, t933, t405 * t454))),
+                ),
+            );
+        let t935 = fma(
+            t895, t931,
+            fma(t896, t932, fma(t420, t455, fma(t897, t933, t406 * t454))),
+        ) - fma(t339, t386, fma(t894, t929, t326 * t385));
+        let t936 = t930 + fma(t421, t455, fma(t899, t933, t407 * t454));
+        let t937 = p.mf * t874;
+        let t938 = p.iez * t889;
+        let t939 = p.iey * t890;
+        let t940 = p.iex * t891;
+        let t941 = p.me * t892;
+        let t942 = fma(
+            t895, t939,
+            fma(t896, t940, fma(t420, t457, fma(t897, t941, t406 * t456))),
+        ) - fma(t339, t388, fma(t894, t937, t326 * t387));
+        let t943 = t938 + fma(t421, t457, fma(t899, t941, t407 * t456));
+        let t944 = fma(-t501, t530, t71 * t500);
+        let t945 = p.ity * t944;
+        let t946 = fma(t475, t526, t72 * t474);
+        let t947 = p.itx * t946;
+        let t948 = fma(-t77, t567, t566 * t596);
+        let t949 = p.isz * t948;
+        let t950 = fma(-t501, t594, t76 * t500);
+        let t951 = p.isy * t950;
+        let t952 = fma(-t72, t544, t526 * t554);
+        let t953 = p.isx * t952;
+        let t954 = fma(t631, t728, t90 * t632);
+        let t955 = p.ifz * t954;
+        let t956 = fma(-t659, t696, t82 * t695);
+        let t957 = p.ify * t956;
+        let t958 = fma(t682, t722, t91 * t672);
+        let t959 = p.ifx * t958;
+        let t960 = p.i1 + fma(t9, t9 * p.m1, t6 * (t6 * p.m1))
+            + fma(t19, t19 * p.i3, fma(t461, p.m3 * t461, t459 * (p.m3 * t459)))
+            + fma(t18, t18 * p.i2, fma(t467, p.m2 * t467, t466 * (p.m2 * t466)))
+            + fma(
+                t507, t537,
+                fma(
+                    t944, t945,
+                    fma(t946, t947, fma(t497, p.mt * t497, t495 * (p.mt * t495))),
+                ),
+            )
+            + fma(
+                t948, t949,
+                fma(t950, t951, fma(t952, t953, fma(t555, t604, t546 * t603))),
+            )
+            + fma(
+                t954, t955,
+                fma(t956, t957, fma(t958, t959, fma(t683, t733, t673 * t732))),
+            );
+        let t961 = fma(t762, t796, t95 * t749);
+        let t962 = p.iez * t961;
+        let t963 = fma(-t696, t795, t94 * t695);
+        let t964 = p.iey * t963;
+        let t965 = fma(
+            t722,
+            fma(-s_ql9, t631, c_ql9 * t682),
+            t91 * fma(-s_ql9, t632, c_ql9 * t672),
+        );
+        let t966 = p.iex * t965;
+        let t967 = fma(c_ql4, t75, fma(-t476, t526, t69 * t72));
+        let t968 = fma(t81, t568, fma(-t77, t570, t569 * t596));
+        let t969 = fma(-t80, t502, fma(-t504, t594, t76 * t503));
+        let t970 = fma(t75, t560, fma(-t526, t557, t72 * t547));
+        let t971 = fma(t92, t633, fma(t634, t728, t90 * t635));
+        let t972 = fma(-t85, t699, fma(t659, t698, t82 * t697));
+        let t973 = fma(t93, t686, fma(-t684, t722, t91 * t674));
+        let t974 = fma(t97, t766, fma(t764, t796, t95 * t751));
+        let t975 = fma(-t96, t699, fma(t698, t795, t94 * t697));
+        let t976 = fma(
+            t93,
+            fma(-s_ql9, t633, c_ql9 * t686),
+            fma(
+                -t722,
+                fma(s_ql9, t634, c_ql9 * t684),
+                t91 * fma(-s_ql9, t635, c_ql9 * t674),
+            ),
+        );
+        let t977 = fma(t947, t967, t511 * t537)
+            + fma(
+                t949, t968,
+                fma(t951, t969, fma(t953, t970, -fma(t558, t604, t549 * t603))),
+            )
+            + fma(
+                t955, t971,
+                fma(t957, t972, fma(t959, t973, fma(t685, t733, t675 * t732))),
+            )
+            + fma(
+                t962, t974,
+                fma(t964, t975, fma(t966, t976, fma(t765, t801, t752 * t800))),
+            );
+        let t978 = fma(-t74, t80, fma(t530, t594, t71 * t76));
+        let t979 = t525 - t73;
+        let t980 = s_ql6 * t979;
+        let t981 = fma(t75, t562, fma(-t526, t980, t72 * t550));
+        let t982 = p.cs * t980;
+        let t983 = c_ql6 * t979;
+        let t984 = fma(-s_ql7, t980, c_ql7 * t983);
+        let t985 = fma(t92, t636, fma(t728, t984, t90 * t637));
+        let t986 = fma(s_ql7, t983, c_ql7 * t980);
+        let t987 = fma(s_ql8, t986, c_ql8 * t530);
+        let t988 = fma(-t85, t701, fma(t659, t987, t82 * t700));
+        let t989 = fma(-c_ql8, t986, s_ql8 * t530);
+        let t990 = fma(t93, t688, fma(t722, t989, t91 * t676));
+        let t991 = p.ls * t980;
+        let t992 = t991 + fma(-p.fy, t989, p.fx * t984);
+        let t993 = fma(s_ql9, t989, c_ql9 * t984);
+        let t994 = fma(t97, t768, fma(t796, t993, t95 * t753));
+        let t995 = fma(-t96, t701, fma(t795, t987, t94 * t700));
+        let t996 = fma(
+            t93,
+            fma(-s_ql9, t636, c_ql9 * t688),
+            fma(
+                t722,
+                fma(-s_ql9, t984, c_ql9 * t989),
+                t91 * fma(-s_ql9, t637, c_ql9 * t676),
+            ),
+        );
+        let t997 = fma(p.ex, t993, t991 + fma(-p.my, t989, p.mx * t984));
+        let t998 = t945 + fma(t951, t978, fma(t953, t981, -fma(t604, t982, t551 * t603)))
+            + fma(
+                t955, t985,
+                fma(t957, t988, fma(t959, t990, fma(t733, t992, t677 * t732))),
+            )
+            + fma(
+                t962, t994,
+                fma(t964, t995, fma(t966, t996, fma(t801, t997, t754 * t800))),
+            );
+        let t999 = p.cs * t594;
+        let t1000 = fma(-t83, t90, t661 * t728);
+        let t1001 = fma(t92, t638, t1000);
+        let t1002 = s_ql8 * t659;
+        let t1003 = fma(t659, t1002, t82 * t702);
+        let t1004 = fma(-t85, t703, t1003);
+        let t1005 = p.ls * t594;
+        let t1006 = c_ql8 * t659;
+        let t1007 = fma(p.fy, t1006, p.fx * t661);
+        let t1008 = t1005 + t1007;
+        let t1009 = fma(-s_ql9, t1006, c_ql9 * t661);
+        let t1010 = fma(-t95, t756, t796 * t1009);
+        let t1011 = fma(t97, t770, t1010);
+        let t1012 = fma(t795, t1002, t94 * t702);
+        let t1013 = fma(-t96, t703, t1012);
+        let t1014 = fma(
+            -t722,
+            fma(s_ql9, t661, c_ql9 * t1006),
+            t91 * fma(-c_ql9, t678, t83 * s_ql9),
+        );
+        let t1015 = fma(t93, fma(-s_ql9, t638, c_ql9 * t690), t1014);
+        let t1016 = fma(p.my, t1006, p.mx * t661);
+        let t1017 = p.ex * t1009;
+        let t1018 = t1005 + t1016 + t1017;
+        let t1019 = t949 + fma(-t604, t999, t552 * t603)
+            + fma(t955, t1001, fma(t957, t1004, fma(t733, t1008, t680 * t732)))
+            + fma(
+                t962, t1011,
+                fma(t964, t1013, fma(t966, t1015, fma(t801, t1018, t758 * t800))),
+            );
+        let t1020 = fma(t87, t92, t1000);
+        let t1021 = fma(t85, t704, t1003);
+        let t1022 = fma(t97, t772, t1010);
+        [
+            t895, t896, t897, t898, t899, t900, t901, t902, t903, t904, t905, t906, t907, t908,
+            t909, t910, t911, t912, t913, t914, t915, t916, t917, t918, t919, t920, t921, t922,
+            t923, t924, t925, t926, t927, t928, t929, t930, t931, t932, t933, t934, t935, t936,
+            t937, t938, t939, t940, t941, t942, t943, t944, t946, t948, t950, t952, t954, t955,
+            t956, t957, t958, t959, t960, t961, t962, t963, t964, t965, t966, t967, t968, t969,
+            t970, t971, t972, t973, t974, t975, t976, t977, t978, t981, t982, t985, t988, t990,
+            t992, t994, t995, t996, t997, t998, t999, t1001, t1004, t1007, t1008, t1011, t1012,
+            t1013, t1014, t1015, t1016, t1017, t1018, t1019, t1020, t1021, t1022,
+        ]
+    };
+    let [t1023, t1024, t1025, t1026, t1027, t1028, t1029, t1030, t1031, t1032, t1033,
+    t1034, t1035, t1036, t1037, t1038, t1039, t1040, t1041, t1042, t1043, t1044, t1045,
+    t1046, t1047, t1048, t1049, t1050, t1051, t1052, t1053, t1054, t1055, t1056, t1057,
+    t1058, t1059, t1060, t1061, t1062, t1063, t1064, t1065, t1066, t1067, t1068, t1069,
+    t1070, t1071, t1072, t1073, t1074, t1075, t1076, t1081, t1084, t1085, t1090, t1093,
+    t1094, t1095, t1100, t1103, t1104, t1109, t1112, t1113, t1118, t1121, t1122, t1127,
+    t1130, t1131, t1132, t1137, t1140, t1141, t1146, t1149, t1150] = {
+        let t1023 = fma(t96, t704, t1012);
+        let t1024 = fma(-t93, fma(t87, s_ql9, c_ql9 * t692), t1014);
+        let t1025 = t1016 + t1017;
+        let t1026 = fma(t955, t1020, fma(t957, t1021, fma(t733, t1007, t679 * t732)))
+            + fma(
+                t962, t1022,
+                fma(t964, t1023, fma(t966, t1024, fma(t801, t1025, t759 * t800))),
+            );
+        let t1027 = p.fy * t722;
+        let t1028 = fma(-t92, t96, fma(-t728, t795, t94 * (t88 - t89)));
+        let t1029 = fma(t93, t93 * c_ql9, fma(t722, c_ql9 * t722, t91 * (t91 * c_ql9)));
+        let t1030 = fma(-p.my, t722, p.ex * (s_ql9 * t722));
+        let t1031 = t959 - fma(t733, t1027, t681 * t732)
+            + fma(t964, t1028, fma(t966, t1029, fma(t801, t1030, t760 * t800)));
+        let t1032 = p.ex * t796;
+        let t1033 = t962 + fma(t801, t1032, t761 * t800);
+        let t1034 = p.isz * t968;
+        let t1035 = p.isy * t969;
+        let t1036 = p.isx * t970;
+        let t1037 = p.ifz * t971;
+        let t1038 = p.ify * t972;
+        let t1039 = p.ifx * t973;
+        let t1040 = p.iez * t974;
+        let t1041 = p.iey * t975;
+        let t1042 = p.iex * t976;
+        let t1043 = fma(
+            t978, t1035,
+            fma(t981, t1036, fma(t563, t607, fma(t606, t982, t551 * t605))),
+        )
+            + fma(
+                t985, t1037,
+                fma(
+                    t988, t1038,
+                    fma(t990, t1039, fma(t689, t736, fma(t735, t992, t677 * t734))),
+                ),
+            )
+            + fma(
+                t994, t1040,
+                fma(
+                    t995, t1041,
+                    fma(t996, t1042, fma(t769, t804, fma(t803, t997, t754 * t802))),
+                ),
+            );
+        let t1044 = t1034 + fma(t565, t607, fma(-t552, t605, t606 * t999))
+            + fma(
+                t1001, t1037,
+                fma(t1004, t1038, fma(t691, t736, fma(t735, t1008, t680 * t734))),
+            )
+            + fma(
+                t1011, t1040,
+                fma(
+                    t1013, t1041,
+                    fma(t1015, t1042, fma(t771, t804, fma(t803, t1018, t758 * t802))),
+                ),
+            );
+        let t1045 = fma(
+            t1020, t1037,
+            fma(t1021, t1038, fma(t693, t736, fma(t735, t1007, t679 * t734))),
+        )
+            + fma(
+                t1022, t1040,
+                fma(
+                    t1023, t1041,
+                    fma(t1024, t1042, fma(t773, t804, fma(t803, t1025, t759 * t802))),
+                ),
+            );
+        let t1046 = t1039 - fma(t694, t736, fma(t735, t1027, t681 * t734))
+            + fma(
+                t1028, t1041,
+                fma(t1029, t1042, fma(t774, t804, fma(t803, t1030, t760 * t802))),
+            );
+        let t1047 = t1040 + fma(t775, t804, fma(t803, t1032, t761 * t802));
+        let t1048 = p.ifz * t985;
+        let t1049 = p.ify * t988;
+        let t1050 = p.ifx * t990;
+        let t1051 = p.mf * t992;
+        let t1052 = p.iez * t994;
+        let t1053 = p.iey * t995;
+        let t1054 = p.iex * t996;
+        let t1055 = p.me * t997;
+        let t1056 = fma(
+            t1001, t1048,
+            fma(t1004, t1049, fma(t691, t738, fma(t1008, t1051, t680 * t737))),
+        )
+            + fma(
+                t1011, t1052,
+                fma(
+                    t1013, t1053,
+                    fma(t1015, t1054, fma(t771, t806, fma(t1018, t1055, t758 * t805))),
+                ),
+            );
+        let t1057 = fma(
+            t1020, t1048,
+            fma(t1021, t1049, fma(t693, t738, fma(t1007, t1051, t679 * t737))),
+        )
+            + fma(
+                t1022, t1052,
+                fma(
+                    t1023, t1053,
+                    fma(t1024, t1054, fma(t773, t806, fma(t1025, t1055, t759 * t805))),
+                ),
+            );
+        let t1058 = t1050 - fma(t694, t738, fma(t1027, t1051, t681 * t737))
+            + fma(
+                t1028, t1053,
+                fma(t1029, t1054, fma(t774, t806, fma(t1030, t1055, t760 * t805))),
+            );
+        let t1059 = t1052 + fma(t775, t806, fma(t1032, t1055, t761 * t805));
+        let t1060 = p.ifz * t1001;
+        let t1061 = p.ify * t1004;
+        let t1062 = p.mf * t1008;
+        let t1063 = p.iez * t1011;
+        let t1064 = p.iey * t1013;
+        let t1065 = p.iex * t1015;
+        let t1066 = p.me * t1018;
+        let t1067 = fma(
+            t1020, t1060,
+            fma(t1021, t1061, fma(t693, t740, fma(t1007, t1062, t679 * t739))),
+        )
+            + fma(
+                t1022, t1063,
+                fma(
+                    t1023, t1064,
+                    fma(t1024, t1065, fma(t773, t808, fma(t1025, t1066, t759 * t807))),
+                ),
+            );
+        let t1068 = fma(
+            t1028, t1064,
+            fma(t1029, t1065, fma(t774, t808, fma(t1030, t1066, t760 * t807))),
+        ) - fma(t694, t740, fma(t1027, t1062, t681 * t739));
+        let t1069 = t1063 + fma(t775, t808, fma(t1032, t1066, t761 * t807));
+        let t1070 = p.mf * t1007;
+        let t1071 = p.iez * t1022;
+        let t1072 = p.iey * t1023;
+        let t1073 = p.iex * t1024;
+        let t1074 = p.me * t1025;
+        let t1075 = fma(
+            t1028, t1072,
+            fma(t1029, t1073, fma(t774, t810, fma(t1030, t1074, t760 * t809))),
+        ) - fma(t694, t742, fma(t1027, t1070, t681 * t741));
+        let t1076 = t1071 + fma(t775, t810, fma(t1032, t1074, t761 * t809));
+        let t1077 = fma(t45, t113, fma(t115, t169, t42 * t112));
+        let t1078 = fma(t44, t137, fma(t167, t173, t41 * t135));
+        let t1079 = p.ity * t1078;
+        let t1080 = p.itx * t1077;
+        let t1081 = fma(
+            fma(t40, t175, t115 * t172) - fma(-t112, t134, t38 * t176)
+                - fma(-s_qr4, t177, t113 * t136),
+            p.itz,
+            fma(-t1078, t1080, t1077 * t1079),
+        );
+        let t1082 = fma(-s_qr4, t136, fma(-t38, t134, t40 * t172));
+        let t1083 = p.itz * t1082;
+        let t1084 = fma(
+            fma(t44, t170, t136 * t137)
+                + (fma(t41, t171, t134 * t135) + fma(-t173, t174, t167 * t172)),
+            p.ity,
+            fma(-t1077, t1083, t1080 * t1082),
+        );
+        let t1085 = fma(
+            fma(t42, t128, t112 * t135) + fma(t129, t169, t115 * t167)
+                - fma(t45, t122, t113 * t137),
+            p.itx,
+            fma(-t1079, t1082, t1078 * t1083),
+        );
+        let t1086 = fma(t45, t185, fma(-t42, t184, t169 * t236));
+        let t1087 = fma(-t50, t137, fma(t167, t238, t46 * t135));
+        let t1088 = p.isy * t1087;
+        let t1089 = p.isx * t1086;
+        let t1090 = fma(
+            fma(t51, t239, t185 * t187)
+                + (fma(t240, t242, t236 * t237) - fma(t47, t243, t184 * t186)),
+            p.isz,
+            fma(-t1087, t1089, t1086 * t1088),
+        );
+        let t1091 = fma(t51, t187, fma(-t47, t186, t237 * t240));
+        let t1092 = p.isz * t1091;
+        let t1093 = fma(
+            fma(t46, t171, t135 * t186) + fma(-t174, t238, t167 * t237)
+                - fma(t50, t170, t137 * t187),
+            p.isy,
+            fma(-t1086, t1092, t1089 * t1091),
+        );
+        let t1094 = fma(
+            fma(-t137, t185, t45 * t235)
+                + (fma(t169, t233, t167 * t236) - fma(t42, t229, t135 * t184)),
+            p.isx,
+            fma(-t1088, t1091, t1087 * t1092),
+        );
+        let t1095 = fma(t14, t29 * p.i3, fma(t102, p.m3 * t106, t100 * (p.m3 * t104)))
+            + fma(
+                t13,
+                t28 * p.i2,
+                fma(
+                    t109,
+                    p.m2 * fma(-p.l2, fma(c_qr2, t28, t15 * t25), (-T::lit(2.0)) * t106),
+                    t108
+                        * (p.m2
+                            * fma(T::lit(2.0), t104, p.l2 * fma(-t15, t22, s_qr2 * t28))),
+                ),
+            )
+            + fma(
+                t150, t1081,
+                fma(t811, t1084, fma(t813, t1085, fma(t140, t179, t138 * t178))),
+            )
+            + fma(
+                t815, t1090,
+                fma(t817, t1093, fma(t819, t1094, fma(t199, t245, t190 * t244))),
+            );
+        let t1096 = fma(t63, t314, fma(t365, t367, t61 * t313));
+        let t1097 = fma(-t55, t316, fma(t304, t366, t52 * t315));
+        let t1098 = p.ify * t1097;
+        let t1099 = p.ifx * t1096;
+        let t1100 = fma(
+            fma(t62, t305, t257 * t314)
+                + (fma(t60, t310, t255 * t313) + fma(t309, t373, t303 * t365)),
+            p.ifz,
+            fma(-t1097, t1099, t1096 * t1098),
+        );
+        let t1101 = fma(t62, t257, fma(t303, t373, t60 * t255));
+        let t1102 = p.ifz * t1101;
+        let t1103 = fma(
+            fma(t52, t368, t255 * t315) + fma(-t304, t371, t303 * t366)
+                - fma(t55, t372, t257 * t316),
+            p.ify,
+            fma(-t1096, t1102, t1099 * t1101),
+        );
+        let t1104 = fma(
+            fma(-t314, t316, t63 * t364)
+                + (fma(t61, t360, t313 * t315) + fma(t363, t367, t365 * t366)),
+            p.ifx,
+            fma(-t1098, t1101, t1097 * t1102),
+        );
+        let t1105 = fma(t63, t394, fma(t367, t437, t61 * t393));
+        let t1106 = fma(-t66, t316, fma(t366, t441, t64 * t315));
+        let t1107 = p.iey * t1106;
+        let t1108 = p.iex * t1105;
+        let t1109 = fma(
+            fma(t67, t436, t392 * t394)
+                + (fma(t65, t432, t391 * t393) + fma(t435, t442, t437 * t440)),
+            p.iez,
+            fma(-t1106, t1108, t1105 * t1107),
+        );
+        let t1110 = fma(t67, t392, fma(t440, t442, t65 * t391));
+        let t1111 = p.iez * t1110;
+        let t1112 = fma(
+            fma(t64, t368, t315 * t391) + fma(-t371, t441, t366 * t440)
+                - fma(t66, t372, t316 * t392),
+            p.iey,
+            fma(-t1105, t1111, t1108 * t1110),
+        );
+        let t1113 = fma(
+            fma(
+                -t316, t394,
+                t63
+                    * (fma(c_qr9, t364, -t428) - fma(t62, t423, t428)
+                        - (fma(s_qr9, t305, t429) + fma(-t55, t425, t429))),
+            )
+                + (fma(
+                    t61,
+                    fma(c_qr9, t360, -t430) - fma(t60, t423, t430)
+                        - (fma(s_qr9, t310, t431) + fma(-t52, t425, t431)),
+                    t315 * t393,
+                )
+                    + fma(
+                        t367,
+                        fma(c_qr9, t363, -t438) - fma(t373, t423, t438)
+                            - (fma(s_qr9, t309, t439) + fma(-t304, t425, t439)),
+                        t366 * t437,
+                    )),
+            p.iex,
+            fma(-t1107, t1110, t1106 * t1111),
+        );
+        let t1114 = fma(t75, t470, fma(t472, t526, t72 * t469));
+        let t1115 = fma(t74, t494, fma(t524, t530, t71 * t492));
+        let t1116 = p.ity * t1115;
+        let t1117 = p.itx * t1114;
+        let t1118 = fma(
+            p.itz,
+            fma(t70, t532, t472 * t529) - fma(-t469, t491, t68 * t533)
+                - fma(-s_ql4, t534, t470 * t493),
+            fma(-t1115, t1117, t1114 * t1116),
+        );
+        let t1119 = fma(-s_ql4, t493, fma(-t68, t491, t70 * t529));
+        let t1120 = p.itz * t1119;
+        let t1121 = fma(
+            p.ity,
+            fma(t74, t527, t493 * t494)
+                + (fma(t71, t528, t491 * t492) + fma(-t530, t531, t524 * t529)),
+            fma(-t1114, t1120, t1117 * t1119),
+        );
+        let t1122 = fma(
+            p.itx,
+            fma(t72, t485, t469 * t492) + fma(t486, t526, t472 * t524)
+                - fma(t75, t479, t470 * t494),
+            fma(-t1116, t1119, t1115 * t1120),
+        );
+        let t1123 = fma(t75, t541, fma(-t72, t540, t526 * t592));
+        let t1124 = fma(-t80, t494, fma(t524, t594, t76 * t492));
+        let t1125 = p.isy * t1124;
+        let t1126 = p.isx * t1123;
+        let t1127 = fma(
+            p.isz,
+            fma(t81, t595, t541 * t543)
+                + (fma(t596, t598, t592 * t593) - fma(t77, t599, t540 * t542)),
+            fma(-t1124, t1126, t1123 * t1125),
+        );
+        let t1128 = fma(t81, t543, fma(-t77, t542, t593 * t596));
+        let t1129 = p.isz * t1128;
+        let t1130 = fma(
+            p.isy,
+            fma(t76, t528, t492 * t542) + fma(-t531, t594, t524 * t593)
+                - fma(t80, t527, t494 * t543),
+            fma(-t1123, t1129, t1126 * t1128),
+        );
+        let t1131 = fma(
+            p.isx,
+            fma(-t494, t541, t75 * t591)
+                + (fma(t526, t589, t524 * t592) - fma(t72, t585, t492 * t540)),
+            fma(-t1125, t1128, t1124 * t1129),
+        );
+        let t1132 = fma(t19, t37 * p.i3, fma(t461, p.m3 * t465, t459 * (p.m3 * t463)))
+            + fma(
+                t18,
+                t36 * p.i2,
+                fma(
+                    t467,
+                    p.m2 * fma(-p.l2, fma(c_ql2, t36, t20 * t33), (-T::lit(2.0)) * t465),
+                    t466
+                        * (p.m2
+                            * fma(T::lit(2.0), t463, p.l2 * fma(-t20, t30, s_ql2 * t36))),
+                ),
+            )
+            + fma(
+                t507, t1118,
+                fma(t944, t1121, fma(t946, t1122, fma(t497, t536, t495 * t535))),
+            )
+            + fma(
+                t948, t1127,
+                fma(t950, t1130, fma(t952, t1131, fma(t555, t601, t546 * t600))),
+            );
+        let t1133 = fma(t93, t669, fma(t720, t722, t91 * t668));
+        let t1134 = fma(-t85, t671, fma(t659, t721, t82 * t670));
+        let t1135 = p.ify * t1134;
+        let t1136 = p.ifx * t1133;
+        let t1137 = fma(
+            p.ifz,
+            fma(t92, t660, t612 * t669)
+                + (fma(t90, t665, t610 * t668) + fma(t664, t728, t658 * t720)),
+            fma(-t1134, t1136, t1133 * t1135),
+        );
+        let t1138 = fma(t92, t612, fma(t658, t728, t90 * t610));
+        let t1139 = p.ifz * t1138;
+        let t1140 = fma(
+            p.ify,
+            fma(t82, t723, t610 * t670) + fma(-t659, t726, t658 * t721)
+                - fma(t85, t727, t612 * t671),
+            fma(-t1133, t1139, t1136 * t1138),
+        );
+        let t1141 = fma(
+            p.ifx,
+            fma(-t669, t671, t93 * t719)
+                + (fma(t91, t715, t668 * t670) + fma(t718, t722, t720 * t721)),
+            fma(-t1135, t1138, t1134 * t1139),
+        );
+        let t1142 = fma(t93, t748, fma(t722, t791, t91 * t747));
+        let t1143 = fma(-t96, t671, fma(t721, t795, t94 * t670));
+        let t1144 = p.iey * t1143;
+        let t1145 = p.iex * t1142;
+        let t1146 = fma(
+            p.iez,
+            fma(t97, t790, t746 * t748)
+                + (fma(t95, t786, t745 * t747) + fma(t789, t796, t791 * t794)),
+            fma(-t1143, t1145, t1142 * t1144),
+        );
+        let t1147 = fma(t97, t746, fma(t794, t796, t95 * t745));
+        let t1148 = p.iez * t1147;
+        let t1149 = fma(
+            p.iey,
+            fma(t94, t723, t670 * t745) + fma(-t726, t795, t721 * t794)
+                - fma(t96, t727, t671 * t746),
+            fma(-t1142, t1148, t1145 * t1147),
+        );
+        let t1150 = fma(
+            p.iex,
+            fma(
+                -t671, t748,
+                t93
+                    * (fma(c_ql9, t719, -t782) - fma(t92, t777, t782)
+                        - (fma(s_ql9, t660, t783) + fma(-t85, t779, t783))),
+            )
+                + (fma(
+                    t91,
+                    fma(c_ql9, t715, -t784) - fma(t90, t777, t784)
+                        - (fma(s_ql9, t665, t785) + fma(-t82, t779, t785)),
+                    t670 * t747,
+                )
+                    + fma(
+                        t722,
+                        fma(c_ql9, t718, -t792) - fma(t728, t777, t792)
+                            - (fma(s_ql9, t664, t793) + fma(-t659, t779, t793)),
+                        t721 * t791,
+                    )),
+            fma(-t1144, t1147, t1143 * t1148),
+        );
+        [
+            t1023, t1024, t1025, t1026, t1027, t1028, t1029, t1030, t1031, t1032, t1033, t1034,
+            t1035, t1036, t1037, t1038, t1039, t1040, t1041, t1042, t1043, t1044, t1045, t1046,
+            t1047, t1048, t1049, t1050, t1051, t1052, t1053, t1054, t1055, t1056, t1057, t1058,
+            t1059, t1060, t1061, t1062, t1063, t1064, t1065, t1066, t1067, t1068, t1069, t1070,
+            t1071, t1072, t1073, t1074, t1075, t1076, t1081, t1084, t1085, t1090, t1093, t1094,
+            t1095, t1100, t1103, t1104, t1109, t1112, t1113, t1118, t1121, t1122, t1127, t1130,
+            t1131, t1132, t1137, t1140, t1141, t1146, t1149, t1150,
+        ]
+    };
+    (
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    t827
+                        + fma(
+                            t828, t829,
+                            fma(
+                                t830, t831,
+                                fma(t832, t833, fma(t409, t448, t396 * t447)),
+                            ),
+                        ),
+                    t844, t865, t886, t893, t898, t900, zero, zero, zero, zero, zero, zero, zero,
+                ],
+                [
+                    t844,
+                    fma(
+                        t154,
+                        t154 * p.itz,
+                        fma(
+                            t834,
+                            p.itx * t834,
+                            fma(
+                                t142,
+                                p.mt * t142,
+                                fma(t141, p.mt * t141, t139 * (p.mt * t139)),
+                            ),
+                        ),
+                    )
+                        + fma(
+                            t835, t901,
+                            fma(
+                                t836, t902,
+                                fma(
+                                    t837, t903,
+                                    fma(t205, t252, fma(t202, t251, t193 * t250)),
+                                ),
+                            ),
+                        )
+                        + fma(
+                            t838, t904,
+                            fma(
+                                t839, t905,
+                                fma(
+                                    t840, t906,
+                                    fma(t332, t382, fma(t330, t381, t320 * t380)),
+                                ),
+                            ),
+                        )
+                        + fma(
+                            t841, t907,
+                            fma(
+                                t842, t908,
+                                fma(
+                                    t843, t909,
+                                    fma(t413, t451, fma(t411, t450, t398 * t449)),
+                                ),
+                            ),
+                        ),
+                    t910, t911, t912, t913, t914, zero, zero, zero, zero, zero, zero, zero,
+                ],
+                [
+                    t865, t910,
+                    p.ity
+                        + fma(
+                            t845,
+                            p.isy * t845,
+                            fma(
+                                t848,
+                                p.isx * t848,
+                                fma(
+                                    t207,
+                                    p.ms * t207,
+                                    fma(t849, p.ms * t849, t195 * (p.ms * t195)),
+                                ),
+                            ),
+                        )
+                        + fma(
+                            t852, t915,
+                            fma(
+                                t855, t916,
+                                fma(
+                                    t857, t917,
+                                    fma(t334, t384, fma(t859, t918, t322 * t383)),
+                                ),
+                            ),
+                        )
+                        + fma(
+                            t861, t919,
+                            fma(
+                                t862, t920,
+                                fma(
+                                    t863, t921,
+                                    fma(t415, t453, fma(t864, t922, t400 * t452)),
+                                ),
+                            ),
+                        ),
+                    t923, t924, t925, t926, zero, zero, zero, zero, zero, zero, zero,
+                ],
+                [
+                    t886, t911, t923,
+                    p.isz
+                        + fma(
+                            t209,
+                            p.ms * t209,
+                            fma(t866, p.ms * t866, t196 * (p.ms * t196)),
+                        )
+                        + fma(
+                            t868, t927,
+                            fma(
+                                t871, t928,
+                                fma(t336, t386, fma(t875, t929, t325 * t385)),
+                            ),
+                        )
+                        + fma(
+                            t878, t930,
+                            fma(
+                                t880, t931,
+                                fma(
+                                    t882, t932,
+                                    fma(t417, t455, fma(t885, t933, t404 * t454)),
+                                ),
+                            ),
+                        ),
+                    t934, t935, t936, zero, zero, zero, zero, zero, zero, zero,
+                ],
+                [
+                    t893, t912, t924, t934,
+                    fma(
+                        t887,
+                        p.ifz * t887,
+                        fma(
+                            t888,
+                            p.ify * t888,
+                            fma(t338, t388, fma(t874, t937, t324 * t387)),
+                        ),
+                    )
+                        + fma(
+                            t889, t938,
+                            fma(
+                                t890, t939,
+                                fma(
+                                    t891, t940,
+                                    fma(t419, t457, fma(t892, t941, t405 * t456)),
+                                ),
+                            ),
+                        ),
+                    t942, t943, zero, zero, zero, zero, zero, zero, zero,
+                ],
+                [
+                    t898, t913, t925, t935, t942,
+                    p.ifx
+                        + fma(
+                            t339,
+                            p.mf * t339,
+                            fma(t894, p.mf * t894, t326 * (p.mf * t326)),
+                        )
+                        + fma(
+                            t895,
+                            p.iey * t895,
+                            fma(
+                                t896,
+                                p.iex * t896,
+                                fma(
+                                    t420,
+                                    p.me * t420,
+                                    fma(t897, p.me * t897, t406 * (p.me * t406)),
+                                ),
+                            ),
+                        ),
+                    zero, zero, zero, zero, zero, zero, zero, zero,
+                ],
+                [
+                    t900, t914, t926, t936, t943, zero,
+                    p.iez
+                        + fma(
+                            t421,
+                            p.me * t421,
+                            fma(t899, p.me * t899, t407 * (p.me * t407)),
+                        ),
+                    zero, zero, zero, zero, zero, zero, zero,
+                ],
+                [
+                    zero, zero, zero, zero, zero, zero, zero,
+                    t960
+                        + fma(
+                            t961, t962,
+                            fma(
+                                t963, t964,
+                                fma(t965, t966, fma(t763, t801, t750 * t800)),
+                            ),
+                        ),
+                    t977, t998, t1019, t1026, t1031, t1033,
+                ],
+                [
+                    zero, zero, zero, zero, zero, zero, zero, t977,
+                    fma(
+                        t511,
+                        p.itz * t511,
+                        fma(
+                            t967,
+                            p.itx * t967,
+                            fma(
+                                t499,
+                                p.mt * t499,
+                                fma(t498, p.mt * t498, t496 * (p.mt * t496)),
+                            ),
+                        ),
+                    )
+                        + fma(
+                            t968, t1034,
+                            fma(
+                                t969, t1035,
+                                fma(
+                                    t970, t1036,
+                                    fma(t561, t607, fma(t558, t606, t549 * t605)),
+                                ),
+                            ),
+                        )
+                        + fma(
+                            t971, t1037,
+                            fma(
+                                t972, t1038,
+                                fma(
+                                    t973, t1039,
+                                    fma(t687, t736, fma(t685, t735, t675 * t734)),
+                                ),
+                            ),
+                        )
+                        + fma(
+                            t974, t1040,
+                            fma(
+                                t975, t1041,
+                                fma(
+                                    t976, t1042,
+                                    fma(t767, t804, fma(t765, t803, t752 * t802)),
+                                ),
+                            ),
+                        ),
+                    t1043, t1044, t1045, t1046, t1047,
+                ],
+                [
+                    zero, zero, zero, zero, zero, zero, zero, t998, t1043,
+                    p.ity
+                        + fma(
+                            t978,
+                            p.isy * t978,
+                            fma(
+                                t981,
+                                p.isx * t981,
+                                fma(
+                                    t563,
+                                    p.ms * t563,
+                                    fma(t982, p.ms * t982, t551 * (p.ms * t551)),
+                                ),
+                            ),
+                        )
+                        + fma(
+                            t985, t1048,
+                            fma(
+                                t988, t1049,
+                                fma(
+                                    t990, t1050,
+                                    fma(t689, t738, fma(t992, t1051, t677 * t737)),
+                                ),
+                            ),
+                        )
+                        + fma(
+                            t994, t1052,
+                            fma(
+                                t995, t1053,
+                                fma(
+                                    t996, t1054,
+                                    fma(t769, t806, fma(t997, t1055, t754 * t805)),
+                                ),
+                            ),
+                        ),
+                    t1056, t1057, t1058, t1059,
+                ],
+                [
+                    zero, zero, zero, zero, zero, zero, zero, t1019, t1044, t1056,
+                    p.isz
+                        + fma(
+                            t565,
+                            p.ms * t565,
+                            fma(t999, p.ms * t999, t552 * (p.ms * t552)),
+                        )
+                        + fma(
+                            t1001, t1060,
+                            fma(
+                                t1004, t1061,
+                                fma(t691, t740, fma(t1008, t1062, t680 * t739)),
+                            ),
+                        )
+                        + fma(
+                            t1011, t1063,
+                            fma(
+                                t1013, t1064,
+                                fma(
+                                    t1015, t1065,
+                                    fma(t771, t808, fma(t1018, t1066, t758 * t807)),
+                                ),
+                            ),
+                        ),
+                    t1067, t1068, t1069,
+                ],
+                [
+                    zero, zero, zero, zero, zero, zero, zero, t1026, t1045, t1057, t1067,
+                    fma(
+                        t1020,
+                        p.ifz * t1020,
+                        fma(
+                            t1021,
+                            p.ify * t1021,
+                            fma(t693, t742, fma(t1007, t1070, t679 * t741)),
+                        ),
+                    )
+                        + fma(
+                            t1022, t1071,
+                            fma(
+                                t1023, t1072,
+                                fma(
+                                    t1024, t1073,
+                                    fma(t773, t810, fma(t1025, t1074, t759 * t809)),
+                                ),
+                            ),
+                        ),
+                    t1075, t1076,
+                ],
+                [
+                    zero, zero, zero, zero, zero, zero, zero, t1031, t1046, t1058, t1068, t1075,
+                    p.ifx
+                        + fma(
+                            t694,
+                            p.mf * t694,
+                            fma(t1027, p.mf * t1027, t681 * (p.mf * t681)),
+                        )
+                        + fma(
+                            t1028,
+                            p.iey * t1028,
+                            fma(
+                                t1029,
+                                p.iex * t1029,
+                                fma(
+                                    t774,
+                                    p.me * t774,
+                                    fma(t1030, p.me * t1030, t760 * (p.me * t760)),
+                                ),
+                            ),
+                        ),
+                    zero,
+                ],
+                [
+                    zero, zero, zero, zero, zero, zero, zero, t1033, t1047, t1059, t1069, t1076,
+                    zero,
+                    p.iez
+                        + fma(
+                            t775,
+                            p.me * t775,
+                            fma(t1032, p.me * t1032, t761 * (p.me * t761)),
+                        ),
+                ],
+            ]),
+        ),
+        nalgebra::SVector::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    fma(
+                        t409, t446,
+                        fma(
+                            t328, t377,
+                            fma(
+                                -t199, t247,
+                                fma(
+                                    -t140, t180,
+                                    fma(t109, t110, fma(-t102, t107, t0 * t98)),
+                                ),
+                            ),
+                        ),
+                    )
+                        + (t1095
+                            + fma(
+                                t821, t1100,
+                                fma(
+                                    t823, t1103,
+                                    fma(t825, t1104, fma(t328, t375, t318 * t374)),
+                                ),
+                            )
+                            + fma(
+                                t828, t1109,
+                                fma(
+                                    t830, t1112,
+                                    fma(t832, t1113, fma(t409, t444, t396 * t443)),
+                                ),
+                            )),
+                    fma(t411, t446, fma(t330, t377, fma(t202, t247, t141 * t180)))
+                        + (fma(
+                            t154, t1081,
+                            fma(
+                                t834, t1085,
+                                fma(
+                                    -t142,
+                                    p.mt * (p.ct * t122),
+                                    fma(-t141, t179, t139 * t178),
+                                ),
+                            ),
+                        )
+                            + fma(
+                                t835, t1090,
+                                fma(
+                                    t836, t1093,
+                                    fma(
+                                        t837, t1094,
+                                        fma(t205, t246, -fma(t202, t245, t193 * t244)),
+                                    ),
+                                ),
+                            )
+                            + fma(
+                                t838, t1100,
+                                fma(
+                                    t839, t1103,
+                                    fma(
+                                        t840, t1104,
+                                        fma(t332, t376, fma(t330, t375, t320 * t374)),
+                                    ),
+                                ),
+                            )
+                            + fma(
+                                t841, t1109,
+                                fma(
+                                    t842, t1112,
+                                    fma(
+                                        t843, t1113,
+                                        fma(t413, t445, fma(t411, t444, t398 * t443)),
+                                    ),
+                                ),
+                            )),
+                    t1084
+                        + fma(
+                            t845, t1093,
+                            fma(
+                                t848, t1094,
+                                fma(t207, t246, -fma(t245, t849, t195 * t244)),
+                            ),
+                        )
+                        + fma(
+                            t852, t1100,
+                            fma(
+                                t855, t1103,
+                                fma(
+                                    t857, t1104,
+                                    fma(t334, t376, fma(t375, t859, t322 * t374)),
+                                ),
+                            ),
+                        )
+                        + fma(
+                            t861, t1109,
+                            fma(
+                                t862, t1112,
+                                fma(
+                                    t863, t1113,
+                                    fma(t415, t445, fma(t444, t864, t400 * t443)),
+                                ),
+                            ),
+                        ) + fma(t446, t864, fma(t377, t859, t247 * t849)),
+                    t1090 + fma(t209, t246, fma(-t245, t866, t196 * t244))
+                        + fma(
+                            t868, t1100,
+                            fma(
+                                t871, t1103,
+                                fma(t336, t376, fma(t375, t875, t325 * t374)),
+                            ),
+                        )
+                        + fma(
+                            t878, t1109,
+                            fma(
+                                t880, t1112,
+                                fma(
+                                    t882, t1113,
+                                    fma(t417, t445, fma(t444, t885, t404 * t443)),
+                                ),
+                            ),
+                        ) + fma(t446, t885, fma(t377, t875, t247 * t866)),
+                    fma(
+                        t887, t1100,
+                        fma(t888, t1103, fma(t338, t376, fma(t375, t874, t324 * t374))),
+                    )
+                        + fma(
+                            t889, t1109,
+                            fma(
+                                t890, t1112,
+                                fma(
+                                    t891, t1113,
+                                    fma(t419, t445, fma(t444, t892, t405 * t443)),
+                                ),
+                            ),
+                        ) + fma(t446, t892, t377 * t874),
+                    t1104 - fma(t339, t376, fma(t375, t894, t326 * t374))
+                        + fma(
+                            t895, t1112,
+                            fma(
+                                t896, t1113,
+                                fma(t420, t445, fma(t444, t897, t406 * t443)),
+                            ),
+                        ) + fma(-t377, t894, t446 * t897),
+                    fma(
+                        t446, t899,
+                        t1109 + fma(t421, t445, fma(t444, t899, t407 * t443)),
+                    ),
+                    fma(
+                        t446, t763,
+                        fma(
+                            t377, t683,
+                            fma(
+                                -t247, t555,
+                                fma(
+                                    -t180, t497,
+                                    fma(t110, t467, fma(-t107, t461, t9 * t98)),
+                                ),
+                            ),
+                        ),
+                    )
+                        + (t1132
+                            + fma(
+                                t954, t1137,
+                                fma(
+                                    t956, t1140,
+                                    fma(t958, t1141, fma(t683, t730, t673 * t729)),
+                                ),
+                            )
+                            + fma(
+                                t961, t1146,
+                                fma(
+                                    t963, t1149,
+                                    fma(t965, t1150, fma(t763, t798, t750 * t797)),
+                                ),
+                            )),
+                    fma(t446, t765, fma(t377, t685, fma(t247, t558, t180 * t498)))
+                        + (fma(
+                            t511, t1118,
+                            fma(
+                                t967, t1122,
+                                fma(
+                                    -t499,
+                                    p.mt * (p.ct * t479),
+                                    fma(-t498, t536, t496 * t535),
+                                ),
+                            ),
+                        )
+                            + fma(
+                                t968, t1127,
+                                fma(
+                                    t969, t1130,
+                                    fma(
+                                        t970, t1131,
+                                        fma(t561, t602, -fma(t558, t601, t549 * t600)),
+                                    ),
+                                ),
+                            )
+                            + fma(
+                                t971, t1137,
+                                fma(
+                                    t972, t1140,
+                                    fma(
+                                        t973, t1141,
+                                        fma(t687, t731, fma(t685, t730, t675 * t729)),
+                                    ),
+                                ),
+                            )
+                            + fma(
+                                t974, t1146,
+                                fma(
+                                    t975, t1149,
+                                    fma(
+                                        t976, t1150,
+                                        fma(t767, t799, fma(t765, t798, t752 * t797)),
+                                    ),
+                                ),
+                            )),
+                    t1121
+                        + fma(
+                            t978, t1130,
+                            fma(
+                                t981, t1131,
+                                fma(t563, t602, -fma(t601, t982, t551 * t600)),
+                            ),
+                        )
+                        + fma(
+                            t985, t1137,
+                            fma(
+                                t988, t1140,
+                                fma(
+                                    t990, t1141,
+                                    fma(t689, t731, fma(t730, t992, t677 * t729)),
+                                ),
+                            ),
+                        )
+                        + fma(
+                            t994, t1146,
+                            fma(
+                                t995, t1149,
+                                fma(
+                                    t996, t1150,
+                                    fma(t769, t799, fma(t798, t997, t754 * t797)),
+                                ),
+                            ),
+                        ) + fma(t446, t997, fma(t377, t992, t247 * t982)),
+                    t1127 + fma(t565, t602, fma(-t601, t999, t552 * t600))
+                        + fma(
+                            t1001, t1137,
+                            fma(
+                                t1004, t1140,
+                                fma(t691, t731, fma(t730, t1008, t680 * t729)),
+                            ),
+                        )
+                        + fma(
+                            t1011, t1146,
+                            fma(
+                                t1013, t1149,
+                                fma(
+                                    t1015, t1150,
+                                    fma(t771, t799, fma(t798, t1018, t758 * t797)),
+                                ),
+                            ),
+                        ) + fma(t446, t1018, fma(t377, t1008, t247 * t999)),
+                    fma(
+                        t1020, t1137,
+                        fma(t1021, t1140, fma(t693, t731, fma(t730, t1007, t679 * t729))),
+                    )
+                        + fma(
+                            t1022, t1146,
+                            fma(
+                                t1023, t1149,
+                                fma(
+                                    t1024, t1150,
+                                    fma(t773, t799, fma(t798, t1025, t759 * t797)),
+                                ),
+                            ),
+                        ) + fma(t446, t1025, t377 * t1007),
+                    t1141 - fma(t694, t731, fma(t730, t1027, t681 * t729))
+                        + fma(
+                            t1028, t1149,
+                            fma(
+                                t1029, t1150,
+                                fma(t774, t799, fma(t798, t1030, t760 * t797)),
+                            ),
+                        ) + fma(-t377, t1027, t446 * t1030),
+                    fma(
+                        t446, t1032,
+                        t1146 + fma(t775, t799, fma(t798, t1032, t761 * t797)),
+                    ),
+                ],
+            ]),
+        ),
+    )
+}
 /// The stacked coupling matrix C(q) = ∂u/∂q̇ of all bodies, in body order (Eq. 3 and 7).
 ///
 /// Cost: 530 additions, 1000 multiplications, 2 divisions, 18 sin_cos calls (1550 operations). Built from the structured form.
@@ -14610,7 +17185,7 @@ pub fn solve_closure<T: crate::Real>(
 /// The operation count of every straight-line function (additions, multiplications, divisions and
 /// sin_cos calls after common-subexpression elimination), as in each function's documentation, and how
 /// many of those operations are sin_cos calls (each gives a sine and a cosine).
-pub const OPERATION_COUNTS: [(&str, usize, usize); 35] = [
+pub const OPERATION_COUNTS: [(&str, usize, usize); 36] = [
     ("mass_matrix", 2784, 18),
     ("gravity", 475, 18),
     ("input_matrix", 0, 0),
@@ -14618,6 +17193,7 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 35] = [
     ("bias", 4530, 36),
     ("mass_matrix_bias_gravity", 5327, 18),
     ("mass_matrix_and_rhs", 5355, 18),
+    ("mass_matrix_and_nonlinear_effects", 5341, 18),
     ("coupling_matrix", 1550, 18),
     ("kinetic_energy", 1153, 18),
     ("potential_energy", 157, 18),

@@ -6403,6 +6403,2498 @@ pub fn mass_matrix_and_rhs<T: crate::Number>(
         ),
     )
 }
+/// M(q) and the nonlinear effects h(q, q̇) + g(q) in one call, with their shared work done once: the outputs of Pinocchio's `crba` and `nonLinearEffects`, for computed-torque control (τ = M v + h + g).
+///
+/// Cost: 2108 additions, 2955 multiplications, 0 divisions, 18 sin_cos calls (5081 operations). Built from the structured form.
+#[inline]
+pub fn mass_matrix_and_nonlinear_effects<T: crate::Number>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+) -> (nalgebra::SMatrix<T, DOF, DOF>, nalgebra::SVector<T, DOF>) {
+    let [[qr1, qr2, qr3, qr4, qr5, qr6, qr7, qr8, qr9, ql1, ql2, ql3, ql4, ql5, ql6, ql7,
+    ql8, ql9]] = q.data.0;
+    let [[_, dqr2, dqr3, dqr4, dqr5, dqr6, dqr7, dqr8, dqr9, _, dql2, dql3, dql4, dql5,
+    dql6, dql7, dql8, dql9]] = qd.data.0;
+    let fma = T::fmuladd;
+    let zero = T::lit(0.0);
+    let [s_qr3, s_qr4, s_qr5, s_qr6, s_qr7, s_qr8, s_qr9, s_ql1, s_ql3, s_ql2, s_ql4,
+    s_ql5, s_ql6, s_ql7, s_ql8, s_ql9, c_qr3, c_qr4, c_qr5, c_qr6, c_qr7, c_qr8, c_qr9,
+    c_ql1, c_ql3, c_ql2, c_ql4, c_ql5, c_ql6, c_ql7, c_ql8, c_ql9, t0, t1, t2, t3, t4,
+    t5, t6, t7, t8, t9, t10, t11, t12, t14, t15, t16, t17, t18, t19, t20, t21, t23, t24,
+    t25, t26, t27, t28, t29, t30, t31, t32, t33, t34, t35, t36, t37, t38, t39, t40, t41,
+    t42, t43, t44, t45, t46, t47, t48, t49, t50, t52, t53, t54, t55, t56, t57, t58, t59,
+    t61, t62, t63, t64, t65, t66, t67, t68, t69, t70, t71, t72, t73, t74, t75, t76, t77,
+    t78, t79, t80, t81, t82, t83, t84, t85, t86, t87, t88, t89, t90, t91, t92, t93, t94,
+    t95, t96, t97, t98, t99, t100, t101, t103, t107, t108, t109, t110, t111, t112, t113,
+    t114, t115, t116, t117, t118, t119, t120, t121, t122, t123, t124, t125, t126] = {
+        let (
+            [s_qr1,
+            s_qr3, s_qr2, s_qr4, s_qr5, s_qr6, s_qr7, s_qr8, s_qr9, s_ql1, s_ql3, s_ql2, s_ql4,
+            s_ql5, s_ql6, s_ql7, s_ql8, s_ql9,
+            ],
+            [c_qr1,
+            c_qr3, c_qr2, c_qr4, c_qr5, c_qr6, c_qr7, c_qr8, c_qr9, c_ql1, c_ql3, c_ql2, c_ql4,
+            c_ql5, c_ql6, c_ql7, c_ql8, c_ql9,
+            ],
+        ) = crate::sin_cos_array([
+            qr1, qr3, qr2, qr4, qr5, qr6, qr7, qr8, qr9, ql1, ql3, ql2, ql4, ql5, ql6, ql7, ql8,
+            ql9,
+        ]);
+        let t0 = c_qr1 * p.l1;
+        let t1 = c_qr3 * p.l3;
+        let t2 = c_qr2 * p.l2;
+        let t3 = s_qr3 * c_qr4;
+        let t4 = s_qr3 * s_qr4;
+        let t5 = c_qr3 * c_qr4;
+        let t6 = fma(-t4, s_qr5, c_qr3 * c_qr5);
+        let t7 = fma(t4, c_qr5, c_qr3 * s_qr5);
+        let t8 = s_qr3 * s_qr5;
+        let t9 = c_qr4 * s_qr5;
+        let t10 = c_qr4 * c_qr5;
+        let t11 = t3 * p.ct;
+        let t12 = t5 * p.ct;
+        let t13 = t3 * p.lt;
+        let t14 = t5 * p.lt;
+        let t15 = fma(-t3, s_qr6, t6 * c_qr6);
+        let t16 = fma(t3, c_qr6, t6 * s_qr6);
+        let t17 = t9 * c_qr6;
+        let t18 = s_qr4 * s_qr6;
+        let t19 = t18 - t17;
+        let t20 = fma(s_qr4, c_qr6, t9 * s_qr6);
+        let t21 = fma(t16, p.cs, t13);
+        let t22 = fma(t16, p.ls, t13);
+        let t23 = fma(-t16, s_qr7, t15 * c_qr7);
+        let t24 = fma(t16, c_qr7, t15 * s_qr7);
+        let t25 = t20 * s_qr7;
+        let t26 = fma(t19, c_qr7, t25);
+        let t27 = t20 * c_qr7;
+        let t28 = fma(-t19, s_qr7, t27);
+        let t29 = t24 * c_qr8;
+        let t30 = t7 * s_qr8;
+        let t31 = t30 - t29;
+        let t32 = fma(t7, c_qr8, t24 * s_qr8);
+        let t33 = fma(t10, s_qr8, t28 * c_qr8);
+        let t34 = fma(-t28, s_qr8, t10 * c_qr8);
+        let t35 = t22 + fma(-t31, p.fy, t23 * p.fx);
+        let t36 = fma(t31, s_qr9, t23 * c_qr9);
+        let t37 = fma(-t23, s_qr9, t31 * c_qr9);
+        let t38 = fma(t33, s_qr9, t26 * c_qr9);
+        let t39 = fma(-t26, s_qr9, t33 * c_qr9);
+        let t40 = fma(t36, p.ex, t22 + fma(-t31, p.my, t23 * p.mx));
+        let t41 = s_ql3 * c_ql4;
+        let t42 = s_ql3 * s_ql4;
+        let t43 = c_ql3 * c_ql4;
+        let t44 = fma(-t42, s_ql5, c_ql3 * c_ql5);
+        let t45 = fma(t42, c_ql5, c_ql3 * s_ql5);
+        let t46 = s_ql3 * s_ql5;
+        let t47 = c_ql4 * s_ql5;
+        let t48 = c_ql4 * c_ql5;
+        let t49 = p.ct * t41;
+        let t50 = p.ct * t43;
+        let t51 = p.lt * t41;
+        let t52 = p.lt * t43;
+        let t53 = fma(-t41, s_ql6, t44 * c_ql6);
+        let t54 = fma(t41, c_ql6, t44 * s_ql6);
+        let t55 = t47 * c_ql6;
+        let t56 = s_ql4 * s_ql6;
+        let t57 = t56 - t55;
+        let t58 = fma(s_ql4, c_ql6, t47 * s_ql6);
+        let t59 = fma(p.cs, t54, t51);
+        let t60 = fma(p.ls, t54, t51);
+        let t61 = fma(-t54, s_ql7, t53 * c_ql7);
+        let t62 = fma(t54, c_ql7, t53 * s_ql7);
+        let t63 = t58 * s_ql7;
+        let t64 = fma(t57, c_ql7, t63);
+        let t65 = t58 * c_ql7;
+        let t66 = fma(-t57, s_ql7, t65);
+        let t67 = t62 * c_ql8;
+        let t68 = t45 * s_ql8;
+        let t69 = t68 - t67;
+        let t70 = fma(t45, c_ql8, t62 * s_ql8);
+        let t71 = fma(t48, s_ql8, t66 * c_ql8);
+        let t72 = fma(-t66, s_ql8, t48 * c_ql8);
+        let t73 = t60 + fma(-p.fy, t69, p.fx * t61);
+        let t74 = fma(t69, s_ql9, t61 * c_ql9);
+        let t75 = fma(-t61, s_ql9, t69 * c_ql9);
+        let t76 = fma(t71, s_ql9, t64 * c_ql9);
+        let t77 = fma(-t64, s_ql9, t71 * c_ql9);
+        let t78 = fma(p.ex, t74, t60 + fma(-p.my, t69, p.mx * t61));
+        let t79 = p.m1 * p.g;
+        let t80 = p.l1 * s_qr1;
+        let t81 = dqr3 * s_qr3;
+        let t82 = dqr3 * c_qr3;
+        let t83 = p.l3 * s_qr3;
+        let t84 = dqr3 * t82;
+        let t85 = dqr3 * t81;
+        let t86 = p.g * p.m3;
+        let t87 = p.l2 * s_qr2;
+        let t88 = p.m2
+            * fma(-p.l2, dqr2 * (dqr2 * c_qr2), (-T::lit(2.0)) * (p.l3 * t84));
+        let t89 = p.m2
+            * fma(-p.l2, dqr2 * (dqr2 * s_qr2), (-T::lit(2.0)) * (p.l3 * t85));
+        let t90 = p.g * p.m2;
+        let t91 = p.m2 * t87;
+        let t92 = t2 * p.m2;
+        let t93 = fma(T::lit(2.0), t1 * t92, T::lit(2.0) * (t83 * t91));
+        let t94 = dqr4 * s_qr4;
+        let t95 = fma(-s_qr3, t94, c_qr4 * t82);
+        let t96 = dqr4 * c_qr4;
+        let t97 = fma(s_qr3, t96, s_qr4 * t82);
+        let t98 = fma(c_qr3, t94, c_qr4 * t81);
+        let t99 = fma(-s_qr4, t81, c_qr3 * t96);
+        let t100 = c_qr3 * s_qr4;
+        let t101 = dqr4 * t94;
+        let t102 = t81 * t94;
+        let t103 = dqr4 * t96;
+        let t104 = t82 * t94;
+        let t105 = t82 * t96;
+        let t106 = t81 * t96;
+        let t107 = fma(c_qr4, t84, -t102) + fma(c_qr3, t103, -t102);
+        let t108 = fma(c_qr4, t85, t104) + fma(s_qr3, t103, t104);
+        let t109 = fma(-s_qr4, t85, t105) + fma(-s_qr3, t101, t105);
+        let t110 = fma(c_qr3, t101, t106) + fma(s_qr4, t84, t106);
+        let t111 = dqr5 * s_qr5;
+        let t112 = dqr5 * c_qr5;
+        let t113 = fma(c_qr3, t111, c_qr5 * t81) + fma(t4, t112, s_qr5 * t97);
+        let t114 = fma(-s_qr5, t81, c_qr3 * t112) + fma(-t4, t111, c_qr5 * t97);
+        let t115 = fma(-s_qr5, t94, c_qr4 * t112);
+        let t116 = fma(c_qr4, t111, c_qr5 * t94);
+        let t117 = t4 * p.ct;
+        let t118 = p.ct * t100;
+        let t119 = c_qr4 * p.ct;
+        let t120 = c_qr5 * t100;
+        let t121 = t120 - t8;
+        let t122 = s_qr4 * c_qr5;
+        let t123 = t3 * c_qr5;
+        let t124 = t5 * c_qr5;
+        let t125 = fma(s_qr5, t100, s_qr3 * c_qr5);
+        let t126 = fma(t5, t6, t3 * t125);
+        [
+            s_qr3, s_qr4, s_qr5, s_qr6, s_qr7, s_qr8, s_qr9, s_ql1, s_ql3, s_ql2, s_ql4, s_ql5,
+            s_ql6, s_ql7, s_ql8, s_ql9, c_qr3, c_qr4, c_qr5, c_qr6, c_qr7, c_qr8, c_qr9, c_ql1,
+            c_ql3, c_ql2, c_ql4, c_ql5, c_ql6, c_ql7, c_ql8, c_ql9, t0, t1, t2, t3, t4, t5, t6, t7,
+            t8, t9, t10, t11, t12, t14, t15, t16, t17, t18, t19, t20, t21, t23, t24, t25, t26, t27,
+            t28, t29, t30, t31, t32, t33, t34, t35, t36, t37, t38, t39, t40, t41, t42, t43, t44,
+            t45, t46, t47, t48, t49, t50, t52, t53, t54, t55, t56, t57, t58, t59, t61, t62, t63,
+            t64, t65, t66, t67, t68, t69, t70, t71, t72, t73, t74, t75, t76, t77, t78, t79, t80,
+            t81, t82, t83, t84, t85, t86, t87, t88, t89, t90, t91, t92, t93, t94, t95, t96, t97,
+            t98, t99, t100, t101, t103, t107, t108, t109, t110, t111, t112, t113, t114, t115, t116,
+            t117, t118, t119, t120, t121, t122, t123, t124, t125, t126,
+        ]
+    };
+    let [t130, t143, t144, t145, t146, t147, t148, t149, t150, t151, t152, t153, t154,
+    t155, t158, t159, t160, t161, t162, t163, t165, t166, t167, t168, t169, t171, t172,
+    t174, t175, t176, t177, t179, t180, t181, t182, t183, t198, t199, t200, t202, t203,
+    t204, t205, t206, t207, t208, t210, t211, t212, t213, t214, t215, t216, t217, t218,
+    t219, t220, t221, t222, t223, t224, t225, t226, t227, t228, t229, t230, t231, t232,
+    t233, t234, t235, t236, t237, t238, t239, t240, t241, t242, t243, t244, t245, t246,
+    t247, t248, t249, t250, t251, t252, t253, t254] = {
+        let t127 = t3 * s_qr5;
+        let t128 = t5 * s_qr5;
+        let t129 = s_qr4 * s_qr5;
+        let t130 = fma(s_qr4, t129, fma(t5, t128, t3 * t127));
+        let t131 = t94 * t111;
+        let t132 = dqr5 * t112;
+        let t133 = dqr5 * t111;
+        let t134 = t81 * t112;
+        let t135 = t97 * t111;
+        let t136 = t82 * t112;
+        let t137 = t99 * t111;
+        let t138 = t81 * t111;
+        let t139 = t97 * t112;
+        let t140 = t82 * t111;
+        let t141 = t99 * t112;
+        let t142 = t94 * t112;
+        let t143 = fma(s_qr3, t112, s_qr5 * t82) - fma(-t100, t111, c_qr5 * t99);
+        let t144 = t8 - t120;
+        let t145 = fma(c_qr5, t103, -t131) + fma(c_qr4, t132, -t131);
+        let t146 = fma(c_qr5, t109, -t135) - fma(t4, t132, t135)
+            - (fma(c_qr3, t133, t134) + fma(s_qr5, t84, t134));
+        let t147 = fma(-s_qr3, t111, c_qr5 * t82) + fma(t100, t112, s_qr5 * t99);
+        let t148 = fma(-s_qr5, t85, t136) + fma(-s_qr3, t133, t136)
+            + (fma(c_qr5, t110, t137) + fma(t100, t132, t137));
+        let t149 = fma(c_qr5, t84, -t138) + fma(c_qr3, t132, -t138)
+            + (fma(s_qr5, t109, t139) + fma(-t4, t133, t139));
+        let t150 = fma(-s_qr5, t110, t141) + fma(-t100, t133, t141)
+            - (fma(c_qr5, t85, t140) + fma(s_qr3, t132, t140));
+        let t151 = fma(c_qr4, t133, t142) + fma(s_qr5, t103, t142);
+        let t152 = p.mt * (p.ct * t108);
+        let t153 = p.mt * (p.ct * t107);
+        let t154 = p.g * p.mt;
+        let t155 = t126 * p.itz;
+        let t156 = dqr6 * c_qr6;
+        let t157 = dqr6 * s_qr6;
+        let t158 = fma(-s_qr6, t113, t6 * t156) + fma(-t3, t157, c_qr6 * t95);
+        let t159 = fma(t9, t156, s_qr6 * t115) + fma(-s_qr4, t157, c_qr6 * t96);
+        let t160 = fma(t6, t157, c_qr6 * t113) + fma(t3, t156, s_qr6 * t95);
+        let t161 = fma(s_qr4, t156, s_qr6 * t96) - fma(-t9, t157, c_qr6 * t115);
+        let t162 = fma(-s_qr6, t125, t5 * c_qr6);
+        let t163 = fma(p.cs, t162, t14);
+        let t164 = t4 * p.lt;
+        let t165 = fma(t4, c_qr6, s_qr6 * t127);
+        let t166 = fma(p.cs, t165, t164);
+        let t167 = t7 * s_qr6;
+        let t168 = p.cs * t167;
+        let t169 = t15 * p.cs;
+        let t170 = p.lt * t100;
+        let t171 = fma(s_qr6, t128, c_qr6 * t100);
+        let t172 = fma(p.cs, t171, t170);
+        let t173 = c_qr4 * p.lt;
+        let t174 = fma(-s_qr6, t129, c_qr4 * c_qr6);
+        let t175 = fma(p.cs, t174, t173);
+        let t176 = t10 * s_qr6;
+        let t177 = p.cs * t176;
+        let t178 = t17 - t18;
+        let t179 = p.cs * t178;
+        let t180 = fma(c_qr6, t125, t5 * s_qr6);
+        let t181 = fma(c_qr6, t129, c_qr4 * s_qr6);
+        let t182 = fma(-t4, s_qr6, c_qr6 * t127);
+        let t183 = fma(-s_qr6, t100, c_qr6 * t128);
+        let t184 = t10 * c_qr6;
+        let t185 = t7 * c_qr6;
+        let t186 = dqr6 * t157;
+        let t187 = t113 * t156;
+        let t188 = t95 * t157;
+        let t189 = dqr6 * t156;
+        let t190 = t98 * t157;
+        let t191 = t115 * t156;
+        let t192 = t96 * t157;
+        let t193 = t96 * t156;
+        let t194 = t115 * t157;
+        let t195 = t113 * t157;
+        let t196 = t95 * t156;
+        let t197 = t98 * t156;
+        let t198 = p.lt * t108;
+        let t199 = fma(t6, t186, t187) + fma(s_qr6, t149, t187)
+            + (fma(c_qr6, t108, t188) + fma(t3, t189, t188));
+        let t200 = p.lt * t107;
+        let t201 = t147 * t156;
+        let t202 = fma(c_qr6, t107, -t190) + fma(t5, t189, -t190)
+            + (fma(s_qr6, t150, t201) + fma(-t125, t186, t201));
+        let t203 = p.lt * t101;
+        let t204 = fma(-s_qr6, t151, t191) + fma(-t9, t186, t191)
+            - (fma(c_qr6, t101, t192) + fma(s_qr4, t189, t192));
+        let t205 = fma(t5, t157, c_qr6 * t98) + fma(t125, t156, s_qr6 * t147);
+        let t206 = fma(-s_qr6, t98, t5 * t156) + fma(-t125, t157, c_qr6 * t147);
+        let t207 = fma(-s_qr6, t101, t193) + fma(-s_qr4, t186, t193)
+            + (fma(c_qr6, t151, t194) + fma(t9, t189, t194));
+        let t208 = fma(c_qr6, t149, -t195) + fma(t6, t189, -t195)
+            + (fma(-s_qr6, t108, t196) + fma(-t3, t186, t196));
+        let t209 = t147 * t157;
+        let t210 = fma(c_qr6, t150, -t209) - fma(t125, t189, t209)
+            - (fma(t5, t186, t197) + fma(s_qr6, t107, t197));
+        let t211 = p.ms * fma(p.cs, t199, t198);
+        let t212 = p.ms * fma(p.cs, t202, t200);
+        let t213 = p.ms * fma(p.cs, t204, -t203);
+        let t214 = p.g * p.ms;
+        let t215 = p.ms * t163;
+        let t216 = t21 * p.ms;
+        let t217 = p.ms * t166;
+        let t218 = p.ms * t172;
+        let t219 = p.ms * t175;
+        let t220 = dqr7 * s_qr7;
+        let t221 = dqr7 * c_qr7;
+        let t222 = fma(t15, t220, c_qr7 * t160) + fma(t16, t221, s_qr7 * t158);
+        let t223 = fma(-s_qr7, t160, t15 * t221) + fma(-t16, t220, c_qr7 * t158);
+        let t224 = fma(-t19, t220, c_qr7 * t161) + fma(t20, t221, s_qr7 * t159);
+        let t225 = fma(-t20, t220, c_qr7 * t159) - fma(t19, t221, s_qr7 * t161);
+        let t226 = fma(p.ls, t162, t14);
+        let t227 = fma(p.ls, t165, t164);
+        let t228 = p.ls * t167;
+        let t229 = t15 * p.ls;
+        let t230 = fma(p.ls, t171, t170);
+        let t231 = fma(p.ls, t174, t173);
+        let t232 = p.ls * t176;
+        let t233 = p.ls * t178;
+        let t234 = fma(-s_qr7, t180, c_qr7 * t162);
+        let t235 = fma(-s_qr7, t181, c_qr7 * t174);
+        let t236 = fma(c_qr7, t165, s_qr7 * t182);
+        let t237 = fma(s_qr7, t183, c_qr7 * t171);
+        let t238 = fma(s_qr7, t184, c_qr7 * t176);
+        let t239 = fma(c_qr7, t167, s_qr7 * t185);
+        let t240 = fma(c_qr7, t178, -t25);
+        let t241 = fma(s_qr7, t162, c_qr7 * t180);
+        let t242 = fma(s_qr7, t174, c_qr7 * t181);
+        let t243 = fma(-s_qr7, t165, c_qr7 * t182);
+        let t244 = fma(-s_qr7, t171, c_qr7 * t183);
+        let t245 = fma(-c_qr7, t184, s_qr7 * t176);
+        let t246 = fma(-s_qr7, t167, c_qr7 * t185);
+        let t247 = fma(s_qr7, t178, t27);
+        let t248 = t159 * t220;
+        let t249 = dqr7 * t221;
+        let t250 = t161 * t221;
+        let t251 = dqr7 * t220;
+        let t252 = t160 * t221;
+        let t253 = t158 * t220;
+        let t254 = t161 * t220;
+        [
+            t130, t143, t144, t145, t146, t147, t148, t149, t150, t151, t152, t153, t154, t155,
+            t158, t159, t160, t161, t162, t163, t165, t166, t167, t168, t169, t171, t172, t174,
+            t175, t176, t177, t179, t180, t181, t182, t183, t198, t199, t200, t202, t203, t204,
+            t205, t206, t207, t208, t210, t211, t212, t213, t214, t215, t216, t217, t218, t219,
+            t220, t221, t222, t223, t224, t225, t226, t227, t228, t229, t230, t231, t232, t233,
+            t234, t235, t236, t237, t238, t239, t240, t241, t242, t243, t244, t245, t246, t247,
+            t248, t249, t250, t251, t252, t253, t254,
+        ]
+    };
+    let [t258, t259, t260, t267, t268, t269, t272, t275, t276, t277, t278, t280, t281,
+    t282, t283, t284, t285, t286, t287, t288, t289, t290, t291, t292, t293, t294, t295,
+    t296, t297, t298, t299, t300, t302, t303, t304, t305, t306, t307, t308, t309, t310,
+    t321, t324, t325, t326, t327, t328, t329, t332, t333, t334, t335, t336, t337, t338,
+    t339, t340, t341, t342, t343, t344, t345, t346, t347, t348, t349, t350, t351, t352,
+    t353, t354, t355, t356, t357, t358, t359, t360, t361, t362, t364, t366, t367, t368,
+    t369, t370, t371, t372, t373, t374, t375, t376, t377, t378, t379, t380, t381, t382,
+    ] = {
+        let t255 = t159 * t221;
+        let t256 = t160 * t220;
+        let t257 = t158 * t221;
+        let t258 = fma(p.ls, t199, t198);
+        let t259 = fma(p.ls, t202, t200);
+        let t260 = fma(p.ls, t204, -t203);
+        let t261 = fma(c_qr7, t204, -t248) - fma(t20, t249, t248)
+            - (fma(s_qr7, t207, t250) + fma(-t19, t251, t250));
+        let t262 = fma(t15, t251, t252) + fma(s_qr7, t208, t252)
+            + (fma(c_qr7, t199, t253) + fma(t16, t249, t253));
+        let t263 = fma(t162, t220, c_qr7 * t205) + fma(t180, t221, s_qr7 * t206);
+        let t264 = t205 * t220;
+        let t265 = t206 * t221;
+        let t266 = fma(c_qr7, t202, -t264) + fma(t162, t249, -t264)
+            + (fma(s_qr7, t210, t265) + fma(-t180, t251, t265));
+        let t267 = fma(-t180, t220, c_qr7 * t206) + fma(-s_qr7, t205, t162 * t221);
+        let t268 = fma(c_qr7, t207, -t254) - fma(t19, t249, t254)
+            + (fma(s_qr7, t204, t255) + fma(-t20, t251, t255));
+        let t269 = fma(c_qr7, t208, -t256) + fma(t15, t249, -t256)
+            + (fma(-s_qr7, t199, t257) + fma(-t16, t251, t257));
+        let t270 = t206 * t220;
+        let t271 = t205 * t221;
+        let t272 = fma(c_qr7, t210, -t270) - fma(t180, t249, t270)
+            - (fma(t162, t251, t271) + fma(s_qr7, t202, t271));
+        let t273 = dqr8 * c_qr8;
+        let t274 = dqr8 * s_qr8;
+        let t275 = fma(t7, t273, s_qr8 * t114) - fma(-t24, t274, c_qr8 * t223);
+        let t276 = fma(-t28, t274, c_qr8 * t225) + fma(-s_qr8, t116, t10 * t273);
+        let t277 = fma(t24, t273, s_qr8 * t223) + fma(-t7, t274, c_qr8 * t114);
+        let t278 = fma(t10, t274, c_qr8 * t116) + fma(t28, t273, s_qr8 * t225);
+        let t279 = c_qr8 * t234;
+        let t280 = fma(s_qr8, t121, -t279);
+        let t281 = t226 - fma(p.fy, t280, p.fx * t241);
+        let t282 = fma(c_qr8, t236, s_qr8 * t123);
+        let t283 = t227 + fma(p.fy, t282, p.fx * t243);
+        let t284 = fma(c_qr8, t239, t6 * s_qr8);
+        let t285 = t228 + fma(p.fy, t284, p.fx * t246);
+        let t286 = t23 * c_qr8;
+        let t287 = fma(-p.fy, t286, t24 * p.fx);
+        let t288 = t229 - t287;
+        let t289 = t32 * p.fy;
+        let t290 = fma(c_qr8, t237, s_qr8 * t124);
+        let t291 = t230 + fma(p.fy, t290, p.fx * t244);
+        let t292 = fma(-s_qr8, t122, c_qr8 * t235);
+        let t293 = fma(-p.fy, t292, p.fx * t242) - t231;
+        let t294 = fma(-t9, s_qr8, c_qr8 * t238);
+        let t295 = fma(-p.fy, t294, p.fx * t245) - t232;
+        let t296 = c_qr8 * t240;
+        let t297 = fma(-p.fy, t296, p.fx * t247) - t233;
+        let t298 = t26 * c_qr8;
+        let t299 = fma(p.fy, t298, t28 * p.fx);
+        let t300 = t34 * p.fy;
+        let t301 = s_qr8 * t234;
+        let t302 = fma(c_qr8, t121, t301);
+        let t303 = fma(-s_qr8, t236, c_qr8 * t123);
+        let t304 = fma(-c_qr8, t124, s_qr8 * t237);
+        let t305 = fma(s_qr8, t235, c_qr8 * t122);
+        let t306 = fma(-s_qr8, t239, t6 * c_qr8);
+        let t307 = fma(s_qr8, t238, t9 * c_qr8);
+        let t308 = t23 * s_qr8;
+        let t309 = s_qr8 * t240;
+        let t310 = t26 * s_qr8;
+        let t311 = t114 * t273;
+        let t312 = dqr8 * t274;
+        let t313 = t223 * t274;
+        let t314 = dqr8 * t273;
+        let t315 = t225 * t274;
+        let t316 = t116 * t273;
+        let t317 = t223 * t273;
+        let t318 = t114 * t274;
+        let t319 = t116 * t274;
+        let t320 = t225 * t273;
+        let t321 = fma(s_qr8, t146, t311) + fma(-t7, t312, t311)
+            + (fma(c_qr8, t262, t313) + fma(t24, t314, t313));
+        let t322 = t143 * t273;
+        let t323 = t263 * t274;
+        let t324 = fma(s_qr8, t148, t322) + fma(-t144, t312, t322)
+            - (fma(c_qr8, t266, -t323) + fma(t234, t314, -t323));
+        let t325 = fma(c_qr8, t261, -t315) - fma(t28, t314, t315)
+            - (fma(t10, t312, t316) + fma(s_qr8, t145, t316));
+        let t326 = fma(t144, t273, s_qr8 * t143) - fma(t234, t274, c_qr8 * t263);
+        let t327 = fma(-t144, t274, c_qr8 * t143) - fma(-s_qr8, t263, t234 * t273);
+        let t328 = fma(c_qr8, t144, -t301);
+        let t329 = fma(-s_qr8, t262, t317) + fma(-t24, t312, t317)
+            + (fma(c_qr8, t146, -t318) - fma(t7, t314, t318));
+        let t330 = t143 * t274;
+        let t331 = t263 * t273;
+        let t332 = fma(c_qr8, t148, -t330) - fma(t144, t314, t330)
+            + (fma(t234, t312, t331) + fma(s_qr8, t266, t331));
+        let t333 = fma(c_qr8, t145, -t319) + fma(t10, t314, -t319)
+            + (fma(s_qr8, t261, t320) + fma(-t28, t312, t320));
+        let t334 = fma(s_qr8, t144, t279);
+        let t335 = p.mf * (t258 + fma(p.fy, t321, p.fx * t269));
+        let t336 = p.mf * (t259 + fma(-p.fy, t324, p.fx * t272));
+        let t337 = p.mf * (fma(-p.fy, t325, p.fx * t268) - t260);
+        let t338 = p.g * p.mf;
+        let t339 = p.mf * t281;
+        let t340 = t35 * p.mf;
+        let t341 = p.mf * t283;
+        let t342 = p.mf * t291;
+        let t343 = p.mf * t293;
+        let t344 = p.mf * t285;
+        let t345 = p.mf * t295;
+        let t346 = p.mf * t288;
+        let t347 = p.mf * t297;
+        let t348 = p.mf * t287;
+        let t349 = p.mf * t299;
+        let t350 = dqr9 * s_qr9;
+        let t351 = dqr9 * c_qr9;
+        let t352 = fma(t31, t351, s_qr9 * t275) - fma(t23, t350, c_qr9 * t222);
+        let t353 = fma(-t26, t350, c_qr9 * t224) + fma(t33, t351, s_qr9 * t276);
+        let t354 = fma(-t31, t350, c_qr9 * t275) - fma(-s_qr9, t222, t23 * t351);
+        let t355 = fma(-t33, t350, c_qr9 * t276) - fma(t26, t351, s_qr9 * t224);
+        let t356 = c_qr9 * t241;
+        let t357 = fma(s_qr9, t280, -t356);
+        let t358 = fma(p.ex, t357, t226 - fma(p.my, t280, p.mx * t241));
+        let t359 = fma(-c_qr9, t243, s_qr9 * t282);
+        let t360 = fma(p.ex, t359, -(t227 + fma(p.my, t282, p.mx * t243)));
+        let t361 = fma(-c_qr9, t246, s_qr9 * t284);
+        let t362 = fma(p.ex, t361, -(t228 + fma(p.my, t284, p.mx * t246)));
+        let t363 = fma(-p.my, t286, t24 * p.mx);
+        let t364 = fma(t24, c_qr9, s_qr9 * t286);
+        let t365 = p.ex * t364;
+        let t366 = t229 - t363 - t365;
+        let t367 = t363 + t365;
+        let t368 = fma(-t32, p.my, p.ex * (t32 * s_qr9));
+        let t369 = t37 * p.ex;
+        let t370 = fma(-s_qr9, t290, c_qr9 * t244);
+        let t371 = fma(p.ex, t370, t230 + fma(p.my, t290, p.mx * t244));
+        let t372 = fma(s_qr9, t292, c_qr9 * t242);
+        let t373 = fma(p.ex, t372, fma(-p.my, t292, p.mx * t242) - t231);
+        let t374 = fma(s_qr9, t294, c_qr9 * t245);
+        let t375 = fma(p.ex, t374, fma(-p.my, t294, p.mx * t245) - t232);
+        let t376 = fma(s_qr9, t296, c_qr9 * t247);
+        let t377 = fma(p.ex, t376, fma(-p.my, t296, p.mx * t247) - t233);
+        let t378 = fma(-s_qr9, t298, t28 * c_qr9);
+        let t379 = fma(p.ex, t378, fma(p.my, t298, t28 * p.mx));
+        let t380 = fma(-t34, p.my, p.ex * (t34 * s_qr9));
+        let t381 = t39 * p.ex;
+        let t382 = s_qr9 * t241;
+        [
+            t258, t259, t260, t267, t268, t269, t272, t275, t276, t277, t278, t280, t281, t282,
+            t283, t284, t285, t286, t287, t288, t289, t290, t291, t292, t293, t294, t295, t296,
+            t297, t298, t299, t300, t302, t303, t304, t305, t306, t307, t308, t309, t310, t321,
+            t324, t325, t326, t327, t328, t329, t332, t333, t334, t335, t336, t337, t338, t339,
+            t340, t341, t342, t343, t344, t345, t346, t347, t348, t349, t350, t351, t352, t353,
+            t354, t355, t356, t357, t358, t359, t360, t361, t362, t364, t366, t367, t368, t369,
+            t370, t371, t372, t373, t374, t375, t376, t377, t378, t379, t380, t381, t382,
+        ]
+    };
+    let [t384, t386, t389, t390, t391, t392, t393, t396, t397, t398, t399, t400, t401,
+    t402, t403, t404, t405, t406, t407, t408, t409, t410, t411, t412, t413, t414, t415,
+    t416, t417, t418, t419, t420, t423, t424, t427, t428, t429, t430, t431, t432, t433,
+    t435, t436, t438, t440, t441, t447, t448, t453, t454, t455, t456, t457, t458, t459,
+    t461, t462, t463, t464, t465, t466, t467, t468, t469, t470, t483, t484, t485, t486,
+    t487, t488, t489, t490, t491, t492, t493, t494, t495, t496, t497, t498, t499, t500,
+    t501, t502, t503, t504, t505, t506, t507, t508, t509, t510] = {
+        let t383 = t275 * t351;
+        let t384 = dqr9 * t350;
+        let t385 = t222 * t350;
+        let t386 = dqr9 * t351;
+        let t387 = t224 * t350;
+        let t388 = t276 * t351;
+        let t389 = t276 * t350;
+        let t390 = t224 * t351;
+        let t391 = t275 * t350;
+        let t392 = t222 * t351;
+        let t393 = fma(s_qr9, t321, t383) + fma(-t31, t384, t383)
+            - (fma(c_qr9, t269, -t385) + fma(t23, t386, -t385));
+        let t394 = t267 * t350;
+        let t395 = t326 * t351;
+        let t396 = fma(c_qr9, t272, -t394) - fma(t241, t386, t394)
+            + (fma(s_qr9, t324, t395) + fma(-t334, t384, t395));
+        let t397 = fma(c_qr9, t268, -t387) - fma(t26, t386, t387)
+            + (fma(s_qr9, t325, t388) + fma(-t33, t384, t388));
+        let t398 = fma(-t334, t350, c_qr9 * t326) - fma(t241, t351, s_qr9 * t267);
+        let t399 = t326 * t350;
+        let t400 = t267 * t351;
+        let t401 = fma(-t241, t350, c_qr9 * t267) + fma(t334, t351, s_qr9 * t326);
+        let t402 = fma(s_qr9, t334, t356);
+        let t403 = fma(c_qr9, t334, -t382);
+        let t404 = p.me * fma(p.ex, t393, -(t258 + fma(p.my, t321, p.mx * t269)));
+        let t405 = p.me * fma(p.ex, t396, t259 + fma(-p.my, t324, p.mx * t272));
+        let t406 = p.me * fma(p.ex, t397, fma(-p.my, t325, p.mx * t268) - t260);
+        let t407 = p.g * p.me;
+        let t408 = p.me * t358;
+        let t409 = t40 * p.me;
+        let t410 = p.me * t360;
+        let t411 = p.me * t371;
+        let t412 = p.me * t373;
+        let t413 = p.me * t362;
+        let t414 = p.me * t375;
+        let t415 = p.me * t366;
+        let t416 = p.me * t377;
+        let t417 = p.me * t367;
+        let t418 = p.me * t379;
+        let t419 = p.l1 * s_ql1;
+        let t420 = p.l1 * c_ql1;
+        let t421 = dql3 * s_ql3;
+        let t422 = dql3 * c_ql3;
+        let t423 = p.l3 * s_ql3;
+        let t424 = p.l3 * c_ql3;
+        let t425 = dql3 * t422;
+        let t426 = dql3 * t421;
+        let t427 = p.l2 * s_ql2;
+        let t428 = p.l2 * c_ql2;
+        let t429 = p.m2
+            * fma(-p.l2, dql2 * (dql2 * c_ql2), (-T::lit(2.0)) * (p.l3 * t425));
+        let t430 = p.m2
+            * fma(-p.l2, dql2 * (dql2 * s_ql2), (-T::lit(2.0)) * (p.l3 * t426));
+        let t431 = p.m2 * t427;
+        let t432 = p.m2 * t428;
+        let t433 = fma(T::lit(2.0), t424 * t432, T::lit(2.0) * (t423 * t431));
+        let t434 = dql4 * s_ql4;
+        let t435 = fma(-s_ql3, t434, c_ql4 * t422);
+        let t436 = dql4 * c_ql4;
+        let t437 = fma(s_ql3, t436, s_ql4 * t422);
+        let t438 = fma(c_ql3, t434, c_ql4 * t421);
+        let t439 = fma(-s_ql4, t421, c_ql3 * t436);
+        let t440 = c_ql3 * s_ql4;
+        let t441 = dql4 * t434;
+        let t442 = t421 * t434;
+        let t443 = dql4 * t436;
+        let t444 = t422 * t434;
+        let t445 = t422 * t436;
+        let t446 = t421 * t436;
+        let t447 = fma(c_ql4, t425, -t442) + fma(c_ql3, t443, -t442);
+        let t448 = fma(c_ql4, t426, t444) + fma(s_ql3, t443, t444);
+        let t449 = fma(-s_ql4, t426, t445) + fma(-s_ql3, t441, t445);
+        let t450 = fma(c_ql3, t441, t446) + fma(s_ql4, t425, t446);
+        let t451 = dql5 * s_ql5;
+        let t452 = dql5 * c_ql5;
+        let t453 = fma(c_ql3, t451, c_ql5 * t421) + fma(t42, t452, s_ql5 * t437);
+        let t454 = fma(-s_ql5, t421, c_ql3 * t452) + fma(-t42, t451, c_ql5 * t437);
+        let t455 = fma(-s_ql5, t434, c_ql4 * t452);
+        let t456 = fma(c_ql4, t451, c_ql5 * t434);
+        let t457 = p.ct * t42;
+        let t458 = p.ct * t440;
+        let t459 = p.ct * c_ql4;
+        let t460 = c_ql5 * t440;
+        let t461 = t460 - t46;
+        let t462 = s_ql4 * c_ql5;
+        let t463 = t41 * c_ql5;
+        let t464 = t43 * c_ql5;
+        let t465 = fma(s_ql5, t440, s_ql3 * c_ql5);
+        let t466 = fma(t43, t44, t41 * t465);
+        let t467 = t41 * s_ql5;
+        let t468 = t43 * s_ql5;
+        let t469 = s_ql4 * s_ql5;
+        let t470 = fma(s_ql4, t469, fma(t43, t468, t41 * t467));
+        let t471 = t434 * t451;
+        let t472 = dql5 * t452;
+        let t473 = dql5 * t451;
+        let t474 = t421 * t452;
+        let t475 = t437 * t451;
+        let t476 = t422 * t452;
+        let t477 = t439 * t451;
+        let t478 = t421 * t451;
+        let t479 = t437 * t452;
+        let t480 = t422 * t451;
+        let t481 = t439 * t452;
+        let t482 = t434 * t452;
+        let t483 = fma(s_ql3, t452, s_ql5 * t422) - fma(-t440, t451, c_ql5 * t439);
+        let t484 = t46 - t460;
+        let t485 = fma(c_ql5, t443, -t471) + fma(c_ql4, t472, -t471);
+        let t486 = fma(c_ql5, t449, -t475) - fma(t42, t472, t475)
+            - (fma(c_ql3, t473, t474) + fma(s_ql5, t425, t474));
+        let t487 = fma(-s_ql3, t451, c_ql5 * t422) + fma(t440, t452, s_ql5 * t439);
+        let t488 = fma(-s_ql5, t426, t476) + fma(-s_ql3, t473, t476)
+            + (fma(c_ql5, t450, t477) + fma(t440, t472, t477));
+        let t489 = fma(c_ql5, t425, -t478) + fma(c_ql3, t472, -t478)
+            + (fma(s_ql5, t449, t479) + fma(-t42, t473, t479));
+        let t490 = fma(-s_ql5, t450, t481) + fma(-t440, t473, t481)
+            - (fma(c_ql5, t426, t480) + fma(s_ql3, t472, t480));
+        let t491 = fma(c_ql4, t473, t482) + fma(s_ql5, t443, t482);
+        let t492 = p.mt * (p.ct * t448);
+        let t493 = p.mt * (p.ct * t447);
+        let t494 = p.itz * t466;
+        let t495 = dql6 * c_ql6;
+        let t496 = dql6 * s_ql6;
+        let t497 = fma(-s_ql6, t453, t44 * t495) + fma(-t41, t496, c_ql6 * t435);
+        let t498 = fma(t47, t495, s_ql6 * t455) + fma(-s_ql4, t496, c_ql6 * t436);
+        let t499 = fma(t44, t496, c_ql6 * t453) + fma(t41, t495, s_ql6 * t435);
+        let t500 = fma(s_ql4, t495, s_ql6 * t436) - fma(-t47, t496, c_ql6 * t455);
+        let t501 = fma(-s_ql6, t465, t43 * c_ql6);
+        let t502 = fma(p.cs, t501, t52);
+        let t503 = p.lt * t42;
+        let t504 = fma(t42, c_ql6, s_ql6 * t467);
+        let t505 = fma(p.cs, t504, t503);
+        let t506 = t45 * s_ql6;
+        let t507 = p.cs * t506;
+        let t508 = p.cs * t53;
+        let t509 = p.lt * t440;
+        let t510 = fma(s_ql6, t468, c_ql6 * t440);
+        [
+            t384, t386, t389, t390, t391, t392, t393, t396, t397, t398, t399, t400, t401, t402,
+            t403, t404, t405, t406, t407, t408, t409, t410, t411, t412, t413, t414, t415, t416,
+            t417, t418, t419, t420, t423, t424, t427, t428, t429, t430, t431, t432, t433, t435,
+            t436, t438, t440, t441, t447, t448, t453, t454, t455, t456, t457, t458, t459, t461,
+            t462, t463, t464, t465, t466, t467, t468, t469, t470, t483, t484, t485, t486, t487,
+            t488, t489, t490, t491, t492, t493, t494, t495, t496, t497, t498, t499, t500, t501,
+            t502, t503, t504, t505, t506, t507, t508, t509, t510,
+        ]
+    };
+    let [t511, t513, t514, t515, t516, t518, t519, t520, t521, t522, t538, t541, t543,
+    t544, t545, t546, t547, t549, t550, t551, t552, t553, t554, t555, t556, t557, t560,
+    t561, t562, t563, t564, t565, t566, t567, t568, t569, t570, t571, t572, t573, t574,
+    t575, t576, t577, t578, t579, t580, t581, t582, t583, t584, t585, t596, t597, t598,
+    t599, t600, t601, t604, t605, t606, t607, t610, t611, t612, t613, t614, t615, t616,
+    t617, t618, t619, t620, t621, t622, t623, t624, t625, t626, t627, t628, t629, t630,
+    t631, t632, t633, t634, t635, t636, t637, t638] = {
+        let t511 = fma(p.cs, t510, t509);
+        let t512 = p.lt * c_ql4;
+        let t513 = fma(-s_ql6, t469, c_ql4 * c_ql6);
+        let t514 = fma(p.cs, t513, t512);
+        let t515 = t48 * s_ql6;
+        let t516 = p.cs * t515;
+        let t517 = t55 - t56;
+        let t518 = p.cs * t517;
+        let t519 = fma(c_ql6, t465, t43 * s_ql6);
+        let t520 = fma(c_ql6, t469, c_ql4 * s_ql6);
+        let t521 = fma(-t42, s_ql6, c_ql6 * t467);
+        let t522 = fma(-s_ql6, t440, c_ql6 * t468);
+        let t523 = t48 * c_ql6;
+        let t524 = t45 * c_ql6;
+        let t525 = dql6 * t496;
+        let t526 = t453 * t495;
+        let t527 = t435 * t496;
+        let t528 = dql6 * t495;
+        let t529 = t438 * t496;
+        let t530 = t455 * t495;
+        let t531 = t436 * t496;
+        let t532 = t436 * t495;
+        let t533 = t455 * t496;
+        let t534 = t453 * t496;
+        let t535 = t435 * t495;
+        let t536 = t438 * t495;
+        let t537 = p.lt * t448;
+        let t538 = fma(t44, t525, t526) + fma(s_ql6, t489, t526)
+            + (fma(c_ql6, t448, t527) + fma(t41, t528, t527));
+        let t539 = p.lt * t447;
+        let t540 = t487 * t495;
+        let t541 = fma(c_ql6, t447, -t529) + fma(t43, t528, -t529)
+            + (fma(s_ql6, t490, t540) + fma(-t465, t525, t540));
+        let t542 = p.lt * t441;
+        let t543 = fma(-s_ql6, t491, t530) + fma(-t47, t525, t530)
+            - (fma(c_ql6, t441, t531) + fma(s_ql4, t528, t531));
+        let t544 = fma(t43, t496, c_ql6 * t438) + fma(t465, t495, s_ql6 * t487);
+        let t545 = fma(-s_ql6, t438, t43 * t495) + fma(-t465, t496, c_ql6 * t487);
+        let t546 = fma(-s_ql6, t441, t532) + fma(-s_ql4, t525, t532)
+            + (fma(c_ql6, t491, t533) + fma(t47, t528, t533));
+        let t547 = fma(c_ql6, t489, -t534) + fma(t44, t528, -t534)
+            + (fma(-s_ql6, t448, t535) + fma(-t41, t525, t535));
+        let t548 = t487 * t496;
+        let t549 = fma(c_ql6, t490, -t548) - fma(t465, t528, t548)
+            - (fma(t43, t525, t536) + fma(s_ql6, t447, t536));
+        let t550 = p.ms * fma(p.cs, t538, t537);
+        let t551 = p.ms * fma(p.cs, t541, t539);
+        let t552 = p.ms * fma(p.cs, t543, -t542);
+        let t553 = p.ms * t502;
+        let t554 = t59 * p.ms;
+        let t555 = p.ms * t505;
+        let t556 = p.ms * t511;
+        let t557 = p.ms * t514;
+        let t558 = dql7 * s_ql7;
+        let t559 = dql7 * c_ql7;
+        let t560 = fma(t53, t558, c_ql7 * t499) + fma(t54, t559, s_ql7 * t497);
+        let t561 = fma(-s_ql7, t499, t53 * t559) + fma(-t54, t558, c_ql7 * t497);
+        let t562 = fma(-t57, t558, c_ql7 * t500) + fma(t58, t559, s_ql7 * t498);
+        let t563 = fma(-t58, t558, c_ql7 * t498) - fma(t57, t559, s_ql7 * t500);
+        let t564 = fma(p.ls, t501, t52);
+        let t565 = fma(p.ls, t504, t503);
+        let t566 = p.ls * t506;
+        let t567 = p.ls * t53;
+        let t568 = fma(p.ls, t510, t509);
+        let t569 = fma(p.ls, t513, t512);
+        let t570 = p.ls * t515;
+        let t571 = p.ls * t517;
+        let t572 = fma(-s_ql7, t519, c_ql7 * t501);
+        let t573 = fma(-s_ql7, t520, c_ql7 * t513);
+        let t574 = fma(c_ql7, t504, s_ql7 * t521);
+        let t575 = fma(s_ql7, t522, c_ql7 * t510);
+        let t576 = fma(s_ql7, t523, c_ql7 * t515);
+        let t577 = fma(c_ql7, t506, s_ql7 * t524);
+        let t578 = fma(c_ql7, t517, -t63);
+        let t579 = fma(s_ql7, t501, c_ql7 * t519);
+        let t580 = fma(s_ql7, t513, c_ql7 * t520);
+        let t581 = fma(-s_ql7, t504, c_ql7 * t521);
+        let t582 = fma(-s_ql7, t510, c_ql7 * t522);
+        let t583 = fma(-c_ql7, t523, s_ql7 * t515);
+        let t584 = fma(-s_ql7, t506, c_ql7 * t524);
+        let t585 = fma(s_ql7, t517, t65);
+        let t586 = t498 * t558;
+        let t587 = dql7 * t559;
+        let t588 = t500 * t559;
+        let t589 = dql7 * t558;
+        let t590 = t499 * t559;
+        let t591 = t497 * t558;
+        let t592 = t500 * t558;
+        let t593 = t498 * t559;
+        let t594 = t499 * t558;
+        let t595 = t497 * t559;
+        let t596 = fma(p.ls, t538, t537);
+        let t597 = fma(p.ls, t541, t539);
+        let t598 = fma(p.ls, t543, -t542);
+        let t599 = fma(c_ql7, t543, -t586) - fma(t58, t587, t586)
+            - (fma(s_ql7, t546, t588) + fma(-t57, t589, t588));
+        let t600 = fma(t53, t589, t590) + fma(s_ql7, t547, t590)
+            + (fma(c_ql7, t538, t591) + fma(t54, t587, t591));
+        let t601 = fma(t501, t558, c_ql7 * t544) + fma(t519, t559, s_ql7 * t545);
+        let t602 = t544 * t558;
+        let t603 = t545 * t559;
+        let t604 = fma(c_ql7, t541, -t602) + fma(t501, t587, -t602)
+            + (fma(s_ql7, t549, t603) + fma(-t519, t589, t603));
+        let t605 = fma(-t519, t558, c_ql7 * t545) + fma(-s_ql7, t544, t501 * t559);
+        let t606 = fma(c_ql7, t546, -t592) - fma(t57, t587, t592)
+            + (fma(s_ql7, t543, t593) + fma(-t58, t589, t593));
+        let t607 = fma(c_ql7, t547, -t594) + fma(t53, t587, -t594)
+            + (fma(-s_ql7, t538, t595) + fma(-t54, t589, t595));
+        let t608 = t545 * t558;
+        let t609 = t544 * t559;
+        let t610 = fma(c_ql7, t549, -t608) - fma(t519, t587, t608)
+            - (fma(t501, t589, t609) + fma(s_ql7, t541, t609));
+        let t611 = dql8 * c_ql8;
+        let t612 = dql8 * s_ql8;
+        let t613 = fma(t45, t611, s_ql8 * t454) - fma(-t62, t612, c_ql8 * t561);
+        let t614 = fma(-t66, t612, c_ql8 * t563) + fma(-s_ql8, t456, t48 * t611);
+        let t615 = fma(t62, t611, s_ql8 * t561) + fma(-t45, t612, c_ql8 * t454);
+        let t616 = fma(t48, t612, c_ql8 * t456) + fma(t66, t611, s_ql8 * t563);
+        let t617 = c_ql8 * t572;
+        let t618 = fma(s_ql8, t461, -t617);
+        let t619 = t564 - fma(p.fy, t618, p.fx * t579);
+        let t620 = fma(c_ql8, t574, s_ql8 * t463);
+        let t621 = t565 + fma(p.fy, t620, p.fx * t581);
+        let t622 = fma(c_ql8, t577, t44 * s_ql8);
+        let t623 = t566 + fma(p.fy, t622, p.fx * t584);
+        let t624 = t61 * c_ql8;
+        let t625 = fma(-p.fy, t624, p.fx * t62);
+        let t626 = t567 - t625;
+        let t627 = p.fy * t70;
+        let t628 = fma(c_ql8, t575, s_ql8 * t464);
+        let t629 = t568 + fma(p.fy, t628, p.fx * t582);
+        let t630 = fma(-s_ql8, t462, c_ql8 * t573);
+        let t631 = fma(-p.fy, t630, p.fx * t580) - t569;
+        let t632 = fma(-t47, s_ql8, c_ql8 * t576);
+        let t633 = fma(-p.fy, t632, p.fx * t583) - t570;
+        let t634 = c_ql8 * t578;
+        let t635 = fma(-p.fy, t634, p.fx * t585) - t571;
+        let t636 = t64 * c_ql8;
+        let t637 = fma(p.fy, t636, p.fx * t66);
+        let t638 = p.fy * t72;
+        [
+            t511, t513, t514, t515, t516, t518, t519, t520, t521, t522, t538, t541, t543, t544,
+            t545, t546, t547, t549, t550, t551, t552, t553, t554, t555, t556, t557, t560, t561,
+            t562, t563, t564, t565, t566, t567, t568, t569, t570, t571, t572, t573, t574, t575,
+            t576, t577, t578, t579, t580, t581, t582, t583, t584, t585, t596, t597, t598, t599,
+            t600, t601, t604, t605, t606, t607, t610, t611, t612, t613, t614, t615, t616, t617,
+            t618, t619, t620, t621, t622, t623, t624, t625, t626, t627, t628, t629, t630, t631,
+            t632, t633, t634, t635, t636, t637, t638,
+        ]
+    };
+    let [t640, t641, t642, t643, t644, t645, t646, t647, t648, t659, t662, t663, t664,
+    t665, t666, t667, t670, t671, t672, t673, t674, t675, t676, t677, t678, t679, t680,
+    t681, t682, t683, t684, t685, t686, t689, t690, t691, t692, t694, t695, t696, t697,
+    t698, t699, t701, t703, t704, t705, t706, t707, t708, t709, t710, t711, t712, t713,
+    t714, t715, t716, t717, t718, t719, t721, t723, t726, t727, t728, t729, t730, t733,
+    t734, t735, t736, t737, t738, t739, t740, t741, t742, t743, t744, t745, t746, t747,
+    t748, t749, t750, t751, t752, t753, t754, t755, t756, t757, t758, t759, t760, t761,
+    t762, t763, t764, t765, t766] = {
+        let t639 = s_ql8 * t572;
+        let t640 = fma(c_ql8, t461, t639);
+        let t641 = fma(-s_ql8, t574, c_ql8 * t463);
+        let t642 = fma(-c_ql8, t464, s_ql8 * t575);
+        let t643 = fma(s_ql8, t573, c_ql8 * t462);
+        let t644 = fma(-s_ql8, t577, t44 * c_ql8);
+        let t645 = fma(s_ql8, t576, t47 * c_ql8);
+        let t646 = t61 * s_ql8;
+        let t647 = s_ql8 * t578;
+        let t648 = t64 * s_ql8;
+        let t649 = t454 * t611;
+        let t650 = dql8 * t612;
+        let t651 = t561 * t612;
+        let t652 = dql8 * t611;
+        let t653 = t563 * t612;
+        let t654 = t456 * t611;
+        let t655 = t561 * t611;
+        let t656 = t454 * t612;
+        let t657 = t456 * t612;
+        let t658 = t563 * t611;
+        let t659 = fma(s_ql8, t486, t649) + fma(-t45, t650, t649)
+            + (fma(c_ql8, t600, t651) + fma(t62, t652, t651));
+        let t660 = t483 * t611;
+        let t661 = t601 * t612;
+        let t662 = fma(s_ql8, t488, t660) + fma(-t484, t650, t660)
+            - (fma(c_ql8, t604, -t661) + fma(t572, t652, -t661));
+        let t663 = fma(c_ql8, t599, -t653) - fma(t66, t652, t653)
+            - (fma(t48, t650, t654) + fma(s_ql8, t485, t654));
+        let t664 = fma(t484, t611, s_ql8 * t483) - fma(t572, t612, c_ql8 * t601);
+        let t665 = fma(-t484, t612, c_ql8 * t483) - fma(-s_ql8, t601, t572 * t611);
+        let t666 = fma(c_ql8, t484, -t639);
+        let t667 = fma(-s_ql8, t600, t655) + fma(-t62, t650, t655)
+            + (fma(c_ql8, t486, -t656) - fma(t45, t652, t656));
+        let t668 = t483 * t612;
+        let t669 = t601 * t611;
+        let t670 = fma(c_ql8, t488, -t668) - fma(t484, t652, t668)
+            + (fma(t572, t650, t669) + fma(s_ql8, t604, t669));
+        let t671 = fma(c_ql8, t485, -t657) + fma(t48, t652, -t657)
+            + (fma(s_ql8, t599, t658) + fma(-t66, t650, t658));
+        let t672 = fma(s_ql8, t484, t617);
+        let t673 = p.mf * (t596 + fma(p.fy, t659, p.fx * t607));
+        let t674 = p.mf * (t597 + fma(-p.fy, t662, p.fx * t610));
+        let t675 = p.mf * (fma(-p.fy, t663, p.fx * t606) - t598);
+        let t676 = p.mf * t619;
+        let t677 = t73 * p.mf;
+        let t678 = p.mf * t621;
+        let t679 = p.mf * t629;
+        let t680 = p.mf * t631;
+        let t681 = p.mf * t623;
+        let t682 = p.mf * t633;
+        let t683 = p.mf * t626;
+        let t684 = p.mf * t635;
+        let t685 = p.mf * t625;
+        let t686 = p.mf * t637;
+        let t687 = dql9 * s_ql9;
+        let t688 = dql9 * c_ql9;
+        let t689 = fma(t69, t688, s_ql9 * t613) - fma(t61, t687, c_ql9 * t560);
+        let t690 = fma(-t64, t687, c_ql9 * t562) + fma(t71, t688, s_ql9 * t614);
+        let t691 = fma(-t69, t687, c_ql9 * t613) - fma(-s_ql9, t560, t61 * t688);
+        let t692 = fma(-t71, t687, c_ql9 * t614) - fma(t64, t688, s_ql9 * t562);
+        let t693 = c_ql9 * t579;
+        let t694 = fma(s_ql9, t618, -t693);
+        let t695 = fma(p.ex, t694, t564 - fma(p.my, t618, p.mx * t579));
+        let t696 = fma(-c_ql9, t581, s_ql9 * t620);
+        let t697 = fma(p.ex, t696, -(t565 + fma(p.my, t620, p.mx * t581)));
+        let t698 = fma(-c_ql9, t584, s_ql9 * t622);
+        let t699 = fma(p.ex, t698, -(t566 + fma(p.my, t622, p.mx * t584)));
+        let t700 = fma(-p.my, t624, p.mx * t62);
+        let t701 = fma(t62, c_ql9, s_ql9 * t624);
+        let t702 = p.ex * t701;
+        let t703 = t567 - t700 - t702;
+        let t704 = t700 + t702;
+        let t705 = fma(-p.my, t70, p.ex * (t70 * s_ql9));
+        let t706 = p.ex * t75;
+        let t707 = fma(-s_ql9, t628, c_ql9 * t582);
+        let t708 = fma(p.ex, t707, t568 + fma(p.my, t628, p.mx * t582));
+        let t709 = fma(s_ql9, t630, c_ql9 * t580);
+        let t710 = fma(p.ex, t709, fma(-p.my, t630, p.mx * t580) - t569);
+        let t711 = fma(s_ql9, t632, c_ql9 * t583);
+        let t712 = fma(p.ex, t711, fma(-p.my, t632, p.mx * t583) - t570);
+        let t713 = fma(s_ql9, t634, c_ql9 * t585);
+        let t714 = fma(p.ex, t713, fma(-p.my, t634, p.mx * t585) - t571);
+        let t715 = fma(-s_ql9, t636, t66 * c_ql9);
+        let t716 = fma(p.ex, t715, fma(p.my, t636, p.mx * t66));
+        let t717 = fma(-p.my, t72, p.ex * (t72 * s_ql9));
+        let t718 = p.ex * t77;
+        let t719 = s_ql9 * t579;
+        let t720 = t613 * t688;
+        let t721 = dql9 * t687;
+        let t722 = t560 * t687;
+        let t723 = dql9 * t688;
+        let t724 = t562 * t687;
+        let t725 = t614 * t688;
+        let t726 = t614 * t687;
+        let t727 = t562 * t688;
+        let t728 = t613 * t687;
+        let t729 = t560 * t688;
+        let t730 = fma(s_ql9, t659, t720) + fma(-t69, t721, t720)
+            - (fma(c_ql9, t607, -t722) + fma(t61, t723, -t722));
+        let t731 = t605 * t687;
+        let t732 = t664 * t688;
+        let t733 = fma(c_ql9, t610, -t731) - fma(t579, t723, t731)
+            + (fma(s_ql9, t662, t732) + fma(-t672, t721, t732));
+        let t734 = fma(c_ql9, t606, -t724) - fma(t64, t723, t724)
+            + (fma(s_ql9, t663, t725) + fma(-t71, t721, t725));
+        let t735 = fma(-t672, t687, c_ql9 * t664) - fma(t579, t688, s_ql9 * t605);
+        let t736 = t664 * t687;
+        let t737 = t605 * t688;
+        let t738 = fma(-t579, t687, c_ql9 * t605) + fma(t672, t688, s_ql9 * t664);
+        let t739 = fma(s_ql9, t672, t693);
+        let t740 = fma(c_ql9, t672, -t719);
+        let t741 = p.me * fma(p.ex, t730, -(t596 + fma(p.my, t659, p.mx * t607)));
+        let t742 = p.me * fma(p.ex, t733, t597 + fma(-p.my, t662, p.mx * t610));
+        let t743 = p.me * fma(p.ex, t734, fma(-p.my, t663, p.mx * t606) - t598);
+        let t744 = p.me * t695;
+        let t745 = t78 * p.me;
+        let t746 = p.me * t697;
+        let t747 = p.me * t708;
+        let t748 = p.me * t710;
+        let t749 = p.me * t699;
+        let t750 = p.me * t712;
+        let t751 = p.me * t703;
+        let t752 = p.me * t714;
+        let t753 = p.me * t704;
+        let t754 = p.me * t716;
+        let t755 = fma(t7, t125, t6 * t121);
+        let t756 = p.ity * t755;
+        let t757 = fma(t3, t144, t5 * t7);
+        let t758 = p.itx * t757;
+        let t759 = fma(t15, t162, t16 * t180);
+        let t760 = p.isz * t759;
+        let t761 = fma(t7, t180, t15 * t121);
+        let t762 = p.isy * t761;
+        let t763 = fma(t16, t144, t7 * t162);
+        let t764 = p.isx * t763;
+        let t765 = fma(-t31, t241, t23 * t334);
+        let t766 = p.ifz * t765;
+        [
+            t640, t641, t642, t643, t644, t645, t646, t647, t648, t659, t662, t663, t664, t665,
+            t666, t667, t670, t671, t672, t673, t674, t675, t676, t677, t678, t679, t680, t681,
+            t682, t683, t684, t685, t686, t689, t690, t691, t692, t694, t695, t696, t697, t698,
+            t699, t701, t703, t704, t705, t706, t707, t708, t709, t710, t711, t712, t713, t714,
+            t715, t716, t717, t718, t719, t721, t723, t726, t727, t728, t729, t730, t733, t734,
+            t735, t736, t737, t738, t739, t740, t741, t742, t743, t744, t745, t746, t747, t748,
+            t749, t750, t751, t752, t753, t754, t755, t756, t757, t758, t759, t760, t761, t762,
+            t763, t764, t765, t766,
+        ]
+    };
+    let [t767, t768, t769, t770, t771, t772, t773, t774, t775, t776, t777, t778, t779,
+    t780, t781, t782, t783, t784, t785, t786, t787, t788, t790, t791, t794, t797, t799,
+    t801, t803, t804, t805, t806, t807, t808, t810, t813, t816, t817, t820, t822, t824,
+    t827, t828, t829, t830, t831, t832, t833, t834, t835, t836, t837, t838, t839, t840,
+    t841, t842, t843, t844, t845, t846, t847, t848, t849, t850, t851, t852, t853, t854,
+    t855, t856, t857, t858, t859, t860, t861, t862, t863, t864, t865, t866, t867, t868,
+    t869, t870, t871, t872, t873, t874, t875, t876, t877, t878, t879, t880, t881, t882,
+    t883, t884, t885, t886, t887, t888, t889, t890, t891, t892, t893, t894] = {
+        let t767 = fma(t32, t241, t23 * t302);
+        let t768 = p.ify * t767;
+        let t769 = fma(t31, t328, t32 * t280);
+        let t770 = p.ifx * t769;
+        let t771 = fma(t36, t403, t37 * t357);
+        let t772 = p.iez * t771;
+        let t773 = fma(t32, t402, t36 * t302);
+        let t774 = p.iey * t773;
+        let t775 = fma(t37, t328, t32 * fma(c_qr9, t280, t382));
+        let t776 = p.iex * t775;
+        let t777 = fma(c_qr4, t10, -fma(-t4, t7, t100 * t144));
+        let t778 = fma(t20, t181, fma(t162, t183, t16 * t182));
+        let t779 = fma(-t19, t122, fma(-t124, t180, t15 * t123));
+        let t780 = fma(t10, t174, -fma(-t7, t165, t144 * t171));
+        let t781 = fma(t33, t242, fma(-t31, t243, t244 * t334));
+        let t782 = fma(-t26, t305, fma(t241, t304, t23 * t303));
+        let t783 = fma(t34, t292, fma(-t290, t328, t32 * t282));
+        let t784 = fma(t39, t372, fma(t370, t403, t37 * t359));
+        let t785 = fma(-t38, t305, fma(t304, t402, t36 * t303));
+        let t786 = fma(
+            t34,
+            fma(-s_qr9, t242, c_qr9 * t292),
+            fma(
+                -t328,
+                fma(s_qr9, t244, c_qr9 * t290),
+                t32 * fma(s_qr9, t243, c_qr9 * t282),
+            ),
+        );
+        let t787 = fma(-t758, t777, t130 * t155)
+            + fma(
+                t760, t778,
+                fma(t762, t779, fma(-t764, t780, fma(-t166, t215, t172 * t216))),
+            )
+            + fma(
+                t766, t781,
+                fma(t768, t782, fma(t770, t783, fma(-t283, t339, t291 * t340))),
+            )
+            + fma(
+                t772, t784,
+                fma(t774, t785, fma(t776, t786, fma(t371, t409, t360 * t408))),
+            );
+        let t788 = fma(-t9, t19, fma(t125, t180, t6 * t15));
+        let t789 = s_qr6 * t121;
+        let t790 = p.cs * t789;
+        let t791 = fma(t10, t176, -fma(-t7, t167, t144 * t789));
+        let t792 = c_qr6 * t121;
+        let t793 = fma(-s_qr7, t789, c_qr7 * t792);
+        let t794 = fma(t33, t245, fma(-t31, t246, t334 * t793));
+        let t795 = fma(s_qr7, t792, c_qr7 * t789);
+        let t796 = fma(s_qr8, t795, c_qr8 * t125);
+        let t797 = fma(-t26, t307, fma(t241, t796, t23 * t306));
+        let t798 = fma(-c_qr8, t795, s_qr8 * t125);
+        let t799 = fma(t34, t294, fma(t328, t798, t32 * t284));
+        let t800 = p.ls * t789;
+        let t801 = t800 + fma(-p.fy, t798, p.fx * t793);
+        let t802 = fma(s_qr9, t798, c_qr9 * t793);
+        let t803 = fma(t39, t374, fma(t403, t802, t37 * t361));
+        let t804 = fma(-t38, t307, fma(t402, t796, t36 * t306));
+        let t805 = fma(
+            t34,
+            fma(-s_qr9, t245, c_qr9 * t294),
+            fma(
+                t328,
+                fma(-s_qr9, t793, c_qr9 * t798),
+                t32 * fma(s_qr9, t246, c_qr9 * t284),
+            ),
+        );
+        let t806 = fma(p.ex, t802, t800 + fma(-p.my, t798, p.mx * t793));
+        let t807 = t756
+            + fma(t762, t788, fma(-t764, t791, fma(-t168, t215, t216 * t790)))
+            + fma(
+                t766, t794,
+                fma(t768, t797, fma(t770, t799, fma(-t285, t339, t340 * t801))),
+            )
+            + fma(
+                t772, t803,
+                fma(t774, t804, fma(t776, t805, fma(t409, t806, t362 * t408))),
+            );
+        let t808 = p.cs * t180;
+        let t809 = fma(-t24, t31, t234 * t334);
+        let t810 = fma(t33, t247, t809);
+        let t811 = s_qr8 * t241;
+        let t812 = fma(t241, t811, t23 * t308);
+        let t813 = fma(-t26, t309, t812);
+        let t814 = p.ls * t180;
+        let t815 = c_qr8 * t241;
+        let t816 = fma(p.fy, t815, p.fx * t234);
+        let t817 = t814 + t816;
+        let t818 = fma(-s_qr9, t815, c_qr9 * t234);
+        let t819 = fma(-t37, t364, t403 * t818);
+        let t820 = fma(t39, t376, t819);
+        let t821 = fma(t402, t811, t36 * t308);
+        let t822 = fma(-t38, t309, t821);
+        let t823 = fma(
+            -t328,
+            fma(s_qr9, t234, c_qr9 * t815),
+            t32 * fma(-c_qr9, t286, t24 * s_qr9),
+        );
+        let t824 = fma(t34, fma(-s_qr9, t247, c_qr9 * t296), t823);
+        let t825 = fma(p.my, t815, p.mx * t234);
+        let t826 = p.ex * t818;
+        let t827 = t814 + t825 + t826;
+        let t828 = t760 + fma(t216, t808, t169 * t215)
+            + fma(t766, t810, fma(t768, t813, fma(t340, t817, t288 * t339)))
+            + fma(
+                t772, t820,
+                fma(t774, t822, fma(t776, t824, fma(t409, t827, t366 * t408))),
+            );
+        let t829 = fma(t28, t33, t809);
+        let t830 = fma(t26, t310, t812);
+        let t831 = fma(t39, t378, t819);
+        let t832 = fma(t38, t310, t821);
+        let t833 = fma(-t34, fma(t28, s_qr9, c_qr9 * t298), t823);
+        let t834 = t825 + t826;
+        let t835 = fma(t766, t829, fma(t768, t830, fma(-t287, t339, t340 * t816)))
+            + fma(
+                t772, t831,
+                fma(t774, t832, fma(t776, t833, fma(-t367, t408, t409 * t834))),
+            );
+        let t836 = p.fy * t328;
+        let t837 = fma(-t33, t38, fma(-t334, t402, t36 * (t29 - t30)));
+        let t838 = fma(t34, t34 * c_qr9, fma(t328, c_qr9 * t328, t32 * (t32 * c_qr9)));
+        let t839 = fma(-p.my, t328, p.ex * (s_qr9 * t328));
+        let t840 = t770 - fma(t340, t836, t289 * t339)
+            + fma(t774, t837, fma(t776, t838, fma(t409, t839, t368 * t408)));
+        let t841 = p.ex * t403;
+        let t842 = t772 + fma(t409, t841, t369 * t408);
+        let t843 = p.isz * t778;
+        let t844 = p.isy * t779;
+        let t845 = p.isx * t780;
+        let t846 = p.ifz * t781;
+        let t847 = p.ify * t782;
+        let t848 = p.ifx * t783;
+        let t849 = p.iez * t784;
+        let t850 = p.iey * t785;
+        let t851 = p.iex * t786;
+        let t852 = fma(
+            t788, t844,
+            fma(t791, t845, fma(t177, t219, fma(t218, t790, t168 * t217))),
+        )
+            + fma(
+                t794, t846,
+                fma(
+                    t797, t847,
+                    fma(t799, t848, fma(t295, t343, fma(t342, t801, t285 * t341))),
+                ),
+            )
+            + fma(
+                t803, t849,
+                fma(
+                    t804, t850,
+                    fma(t805, t851, fma(t375, t412, fma(t411, t806, t362 * t410))),
+                ),
+            );
+        let t853 = t843 + fma(t179, t219, fma(-t169, t217, t218 * t808))
+            + fma(
+                t810, t846,
+                fma(t813, t847, fma(t297, t343, fma(-t288, t341, t342 * t817))),
+            )
+            + fma(
+                t820, t849,
+                fma(
+                    t822, t850,
+                    fma(t824, t851, fma(t377, t412, fma(t411, t827, t366 * t410))),
+                ),
+            );
+        let t854 = fma(
+            t829, t846,
+            fma(t830, t847, fma(t299, t343, fma(t342, t816, t287 * t341))),
+        )
+            + fma(
+                t831, t849,
+                fma(
+                    t832, t850,
+                    fma(t833, t851, fma(t379, t412, fma(-t367, t410, t411 * t834))),
+                ),
+            );
+        let t855 = t848 + fma(-t300, t343, fma(-t342, t836, t289 * t341))
+            + fma(
+                t837, t850,
+                fma(t838, t851, fma(t380, t412, fma(t411, t839, t368 * t410))),
+            );
+        let t856 = t849 + fma(t381, t412, fma(t411, t841, t369 * t410));
+        let t857 = p.ifz * t794;
+        let t858 = p.ify * t797;
+        let t859 = p.ifx * t799;
+        let t860 = p.mf * t801;
+        let t861 = p.iez * t803;
+        let t862 = p.iey * t804;
+        let t863 = p.iex * t805;
+        let t864 = p.me * t806;
+        let t865 = fma(
+            t810, t857,
+            fma(t813, t858, fma(t297, t345, fma(-t288, t344, t817 * t860))),
+        )
+            + fma(
+                t820, t861,
+                fma(
+                    t822, t862,
+                    fma(t824, t863, fma(t377, t414, fma(t827, t864, t366 * t413))),
+                ),
+            );
+        let t866 = fma(
+            t829, t857,
+            fma(t830, t858, fma(t299, t345, fma(t816, t860, t287 * t344))),
+        )
+            + fma(
+                t831, t861,
+                fma(
+                    t832, t862,
+                    fma(t833, t863, fma(t379, t414, fma(-t367, t413, t834 * t864))),
+                ),
+            );
+        let t867 = t859 + fma(-t300, t345, fma(-t836, t860, t289 * t344))
+            + fma(
+                t837, t862,
+                fma(t838, t863, fma(t380, t414, fma(t839, t864, t368 * t413))),
+            );
+        let t868 = t861 + fma(t381, t414, fma(t841, t864, t369 * t413));
+        let t869 = p.ifz * t810;
+        let t870 = p.ify * t813;
+        let t871 = p.mf * t817;
+        let t872 = p.iez * t820;
+        let t873 = p.iey * t822;
+        let t874 = p.iex * t824;
+        let t875 = p.me * t827;
+        let t876 = fma(
+            t829, t869,
+            fma(t830, t870, fma(t299, t347, fma(-t287, t346, t816 * t871))),
+        )
+            + fma(
+                t831, t872,
+                fma(
+                    t832, t873,
+                    fma(t833, t874, fma(t379, t416, fma(-t367, t415, t834 * t875))),
+                ),
+            );
+        let t877 = fma(
+            t837, t873,
+            fma(t838, t874, fma(t380, t416, fma(t839, t875, t368 * t415))),
+        ) - fma(t300, t347, fma(t836, t871, t289 * t346));
+        let t878 = t872 + fma(t381, t416, fma(t841, t875, t369 * t415));
+        let t879 = p.mf * t816;
+        let t880 = p.iez * t831;
+        let t881 = p.iey * t832;
+        let t882 = p.iex * t833;
+        let t883 = p.me * t834;
+        let t884 = fma(-t300, t349, fma(-t836, t879, t289 * t348))
+            + fma(
+                t837, t881,
+                fma(t838, t882, fma(t380, t418, fma(-t368, t417, t839 * t883))),
+            );
+        let t885 = t880 + fma(t381, t418, fma(-t369, t417, t841 * t883));
+        let t886 = fma(t45, t465, t44 * t461);
+        let t887 = p.ity * t886;
+        let t888 = fma(t41, t484, t43 * t45);
+        let t889 = p.itx * t888;
+        let t890 = fma(t53, t501, t54 * t519);
+        let t891 = p.isz * t890;
+        let t892 = fma(t45, t519, t53 * t461);
+        let t893 = p.isy * t892;
+        let t894 = fma(t54, t484, t45 * t501);
+        [
+            t767, t768, t769, t770, t771, t772, t773, t774, t775, t776, t777, t778, t779, t780,
+            t781, t782, t783, t784, t785, t786, t787, t788, t790, t791, t794, t797, t799, t801,
+            t803, t804, t805, t806, t807, t808, t810, t813, t816, t817, t820, t822, t824, t827,
+            t828, t829, t830, t831, t832, t833, t834, t835, t836, t837, t838, t839, t840, t841,
+            t842, t843, t844, t845, t846, t847, t848, t849, t850, t851, t852, t853, t854, t855,
+            t856, t857, t858, t859, t860, t861, t862, t863, t864, t865, t866, t867, t868, t869,
+            t870, t871, t872, t873, t874, t875, t876, t877, t878, t879, t880, t881, t882, t883,
+            t884, t885, t886, t887, t888, t889, t890, t891, t892, t893, t894,
+        ]
+    };
+    let [t895, t896, t897, t898, t899, t900, t901, t902, t903, t904, t905, t906, t907,
+    t908, t909, t910, t911, t912, t913, t914, t915, t916, t917, t918, t919, t921, t922,
+    t925, t928, t930, t932, t934, t935, t936, t937, t938, t939, t941, t944, t947, t948,
+    t951, t953, t955, t958, t959, t960, t961, t962, t963, t964, t965, t966, t967, t968,
+    t969, t970, t971, t972, t973, t974, t975, t976, t977, t978, t979, t980, t981, t982,
+    t983, t984, t985, t986, t987, t988, t989, t990, t991, t992, t993, t994, t995, t996,
+    t997, t998, t999, t1000, t1001, t1002, t1003, t1004, t1005, t1006, t1007, t1008,
+    t1009, t1010, t1011, t1012, t1013, t1014, t1015, t1016, t1017, t1018, t1019, t1020,
+    t1021, t1022] = {
+        let t895 = p.isx * t894;
+        let t896 = fma(-t69, t579, t61 * t672);
+        let t897 = p.ifz * t896;
+        let t898 = fma(t70, t579, t61 * t640);
+        let t899 = p.ify * t898;
+        let t900 = fma(t69, t666, t70 * t618);
+        let t901 = p.ifx * t900;
+        let t902 = fma(t74, t740, t75 * t694);
+        let t903 = p.iez * t902;
+        let t904 = fma(t70, t739, t74 * t640);
+        let t905 = p.iey * t904;
+        let t906 = fma(t75, t666, t70 * fma(c_ql9, t618, t719));
+        let t907 = p.iex * t906;
+        let t908 = fma(c_ql4, t48, -fma(-t42, t45, t440 * t484));
+        let t909 = fma(t58, t520, fma(t501, t522, t54 * t521));
+        let t910 = fma(-t57, t462, fma(-t464, t519, t53 * t463));
+        let t911 = fma(t48, t513, -fma(-t45, t504, t484 * t510));
+        let t912 = fma(t71, t580, fma(-t69, t581, t582 * t672));
+        let t913 = fma(-t64, t643, fma(t579, t642, t61 * t641));
+        let t914 = fma(t72, t630, fma(-t628, t666, t70 * t620));
+        let t915 = fma(t77, t709, fma(t707, t740, t75 * t696));
+        let t916 = fma(-t76, t643, fma(t642, t739, t74 * t641));
+        let t917 = fma(
+            t72,
+            fma(-s_ql9, t580, c_ql9 * t630),
+            fma(
+                -t666,
+                fma(s_ql9, t582, c_ql9 * t628),
+                t70 * fma(s_ql9, t581, c_ql9 * t620),
+            ),
+        );
+        let t918 = fma(-t889, t908, t470 * t494)
+            + fma(
+                t891, t909,
+                fma(t893, t910, fma(-t895, t911, fma(-t505, t553, t511 * t554))),
+            )
+            + fma(
+                t897, t912,
+                fma(t899, t913, fma(t901, t914, fma(-t621, t676, t629 * t677))),
+            )
+            + fma(
+                t903, t915,
+                fma(t905, t916, fma(t907, t917, fma(t708, t745, t697 * t744))),
+            );
+        let t919 = fma(-t47, t57, fma(t465, t519, t44 * t53));
+        let t920 = s_ql6 * t461;
+        let t921 = p.cs * t920;
+        let t922 = fma(t48, t515, -fma(-t45, t506, t484 * t920));
+        let t923 = c_ql6 * t461;
+        let t924 = fma(-s_ql7, t920, c_ql7 * t923);
+        let t925 = fma(t71, t583, fma(-t69, t584, t672 * t924));
+        let t926 = fma(s_ql7, t923, c_ql7 * t920);
+        let t927 = fma(s_ql8, t926, c_ql8 * t465);
+        let t928 = fma(-t64, t645, fma(t579, t927, t61 * t644));
+        let t929 = fma(-c_ql8, t926, s_ql8 * t465);
+        let t930 = fma(t72, t632, fma(t666, t929, t70 * t622));
+        let t931 = p.ls * t920;
+        let t932 = t931 + fma(-p.fy, t929, p.fx * t924);
+        let t933 = fma(s_ql9, t929, c_ql9 * t924);
+        let t934 = fma(t77, t711, fma(t740, t933, t75 * t698));
+        let t935 = fma(-t76, t645, fma(t739, t927, t74 * t644));
+        let t936 = fma(
+            t72,
+            fma(-s_ql9, t583, c_ql9 * t632),
+            fma(
+                t666,
+                fma(-s_ql9, t924, c_ql9 * t929),
+                t70 * fma(s_ql9, t584, c_ql9 * t622),
+            ),
+        );
+        let t937 = fma(p.ex, t933, t931 + fma(-p.my, t929, p.mx * t924));
+        let t938 = t887
+            + fma(t893, t919, fma(-t895, t922, fma(-t507, t553, t554 * t921)))
+            + fma(
+                t897, t925,
+                fma(t899, t928, fma(t901, t930, fma(-t623, t676, t677 * t932))),
+            )
+            + fma(
+                t903, t934,
+                fma(t905, t935, fma(t907, t936, fma(t745, t937, t699 * t744))),
+            );
+        let t939 = p.cs * t519;
+        let t940 = fma(-t62, t69, t572 * t672);
+        let t941 = fma(t71, t585, t940);
+        let t942 = s_ql8 * t579;
+        let t943 = fma(t579, t942, t61 * t646);
+        let t944 = fma(-t64, t647, t943);
+        let t945 = p.ls * t519;
+        let t946 = c_ql8 * t579;
+        let t947 = fma(p.fy, t946, p.fx * t572);
+        let t948 = t945 + t947;
+        let t949 = fma(-s_ql9, t946, c_ql9 * t572);
+        let t950 = fma(-t75, t701, t740 * t949);
+        let t951 = fma(t77, t713, t950);
+        let t952 = fma(t739, t942, t74 * t646);
+        let t953 = fma(-t76, t647, t952);
+        let t954 = fma(
+            -t666,
+            fma(s_ql9, t572, c_ql9 * t946),
+            t70 * fma(-c_ql9, t624, t62 * s_ql9),
+        );
+        let t955 = fma(t72, fma(-s_ql9, t585, c_ql9 * t634), t954);
+        let t956 = fma(p.my, t946, p.mx * t572);
+        let t957 = p.ex * t949;
+        let t958 = t945 + t956 + t957;
+        let t959 = t891 + fma(t554, t939, t508 * t553)
+            + fma(t897, t941, fma(t899, t944, fma(t677, t948, t626 * t676)))
+            + fma(
+                t903, t951,
+                fma(t905, t953, fma(t907, t955, fma(t745, t958, t703 * t744))),
+            );
+        let t960 = fma(t66, t71, t940);
+        let t961 = fma(t64, t648, t943);
+        let t962 = fma(t77, t715, t950);
+        let t963 = fma(t76, t648, t952);
+        let t964 = fma(-t72, fma(t66, s_ql9, c_ql9 * t636), t954);
+        let t965 = t956 + t957;
+        let t966 = fma(t897, t960, fma(t899, t961, fma(-t625, t676, t677 * t947)))
+            + fma(
+                t903, t962,
+                fma(t905, t963, fma(t907, t964, fma(-t704, t744, t745 * t965))),
+            );
+        let t967 = p.fy * t666;
+        let t968 = fma(-t71, t76, fma(-t672, t739, t74 * (t67 - t68)));
+        let t969 = fma(t72, t72 * c_ql9, fma(t666, c_ql9 * t666, t70 * (t70 * c_ql9)));
+        let t970 = fma(-p.my, t666, p.ex * (s_ql9 * t666));
+        let t971 = t901 - fma(t677, t967, t627 * t676)
+            + fma(t905, t968, fma(t907, t969, fma(t745, t970, t705 * t744)));
+        let t972 = p.ex * t740;
+        let t973 = t903 + fma(t745, t972, t706 * t744);
+        let t974 = p.isz * t909;
+        let t975 = p.isy * t910;
+        let t976 = p.isx * t911;
+        let t977 = p.ifz * t912;
+        let t978 = p.ify * t913;
+        let t979 = p.ifx * t914;
+        let t980 = p.iez * t915;
+        let t981 = p.iey * t916;
+        let t982 = p.iex * t917;
+        let t983 = fma(
+            t919, t975,
+            fma(t922, t976, fma(t516, t557, fma(t556, t921, t507 * t555))),
+        )
+            + fma(
+                t925, t977,
+                fma(
+                    t928, t978,
+                    fma(t930, t979, fma(t633, t680, fma(t679, t932, t623 * t678))),
+                ),
+            )
+            + fma(
+                t934, t980,
+                fma(
+                    t935, t981,
+                    fma(t936, t982, fma(t712, t748, fma(t747, t937, t699 * t746))),
+                ),
+            );
+        let t984 = t974 + fma(t518, t557, fma(-t508, t555, t556 * t939))
+            + fma(
+                t941, t977,
+                fma(t944, t978, fma(t635, t680, fma(-t626, t678, t679 * t948))),
+            )
+            + fma(
+                t951, t980,
+                fma(
+                    t953, t981,
+                    fma(t955, t982, fma(t714, t748, fma(t747, t958, t703 * t746))),
+                ),
+            );
+        let t985 = fma(
+            t960, t977,
+            fma(t961, t978, fma(t637, t680, fma(t679, t947, t625 * t678))),
+        )
+            + fma(
+                t962, t980,
+                fma(
+                    t963, t981,
+                    fma(t964, t982, fma(t716, t748, fma(-t704, t746, t747 * t965))),
+                ),
+            );
+        let t986 = t979 + fma(-t638, t680, fma(-t679, t967, t627 * t678))
+            + fma(
+                t968, t981,
+                fma(t969, t982, fma(t717, t748, fma(t747, t970, t705 * t746))),
+            );
+        let t987 = t980 + fma(t718, t748, fma(t747, t972, t706 * t746));
+        let t988 = p.ifz * t925;
+        let t989 = p.ify * t928;
+        let t990 = p.ifx * t930;
+        let t991 = p.mf * t932;
+        let t992 = p.iez * t934;
+        let t993 = p.iey * t935;
+        let t994 = p.iex * t936;
+        let t995 = p.me * t937;
+        let t996 = fma(
+            t941, t988,
+            fma(t944, t989, fma(t635, t682, fma(-t626, t681, t948 * t991))),
+        )
+            + fma(
+                t951, t992,
+                fma(
+                    t953, t993,
+                    fma(t955, t994, fma(t714, t750, fma(t958, t995, t703 * t749))),
+                ),
+            );
+        let t997 = fma(
+            t960, t988,
+            fma(t961, t989, fma(t637, t682, fma(t947, t991, t625 * t681))),
+        )
+            + fma(
+                t962, t992,
+                fma(
+                    t963, t993,
+                    fma(t964, t994, fma(t716, t750, fma(-t704, t749, t965 * t995))),
+                ),
+            );
+        let t998 = t990 + fma(-t638, t682, fma(-t967, t991, t627 * t681))
+            + fma(
+                t968, t993,
+                fma(t969, t994, fma(t717, t750, fma(t970, t995, t705 * t749))),
+            );
+        let t999 = t992 + fma(t718, t750, fma(t972, t995, t706 * t749));
+        let t1000 = p.ifz * t941;
+        let t1001 = p.ify * t944;
+        let t1002 = p.mf * t948;
+        let t1003 = p.iez * t951;
+        let t1004 = p.iey * t953;
+        let t1005 = p.iex * t955;
+        let t1006 = p.me * t958;
+        let t1007 = fma(
+            t960, t1000,
+            fma(t961, t1001, fma(t637, t684, fma(-t625, t683, t947 * t1002))),
+        )
+            + fma(
+                t962, t1003,
+                fma(
+                    t963, t1004,
+                    fma(t964, t1005, fma(t716, t752, fma(-t704, t751, t965 * t1006))),
+                ),
+            );
+        let t1008 = fma(
+            t968, t1004,
+            fma(t969, t1005, fma(t717, t752, fma(t970, t1006, t705 * t751))),
+        ) - fma(t638, t684, fma(t967, t1002, t627 * t683));
+        let t1009 = t1003 + fma(t718, t752, fma(t972, t1006, t706 * t751));
+        let t1010 = p.mf * t947;
+        let t1011 = p.iez * t962;
+        let t1012 = p.iey * t963;
+        let t1013 = p.iex * t964;
+        let t1014 = p.me * t965;
+        let t1015 = fma(-t638, t686, fma(-t967, t1010, t627 * t685))
+            + fma(
+                t968, t1012,
+                fma(t969, t1013, fma(t717, t754, fma(-t705, t753, t970 * t1014))),
+            );
+        let t1016 = t1011 + fma(t718, t754, fma(-t706, t753, t972 * t1014));
+        let t1017 = fma(t10, t96, -fma(t98, t144, t7 * t95));
+        let t1018 = fma(t9, t116, fma(t125, t143, t6 * t114));
+        let t1019 = p.ity * t1018;
+        let t1020 = p.itx * t1017;
+        let t1021 = fma(
+            fma(t3, t149, t95 * t113) + fma(-t98, t147, t5 * t150)
+                - fma(-s_qr4, t151, t96 * t115),
+            p.itz,
+            fma(-t1018, t1020, t1017 * t1019),
+        );
+        let t1022 = fma(-s_qr4, t115, fma(t5, t147, t3 * t113));
+        [
+            t895, t896, t897, t898, t899, t900, t901, t902, t903, t904, t905, t906, t907, t908,
+            t909, t910, t911, t912, t913, t914, t915, t916, t917, t918, t919, t921, t922, t925,
+            t928, t930, t932, t934, t935, t936, t937, t938, t939, t941, t944, t947, t948, t951,
+            t953, t955, t958, t959, t960, t961, t962, t963, t964, t965, t966, t967, t968, t969,
+            t970, t971, t972, t973, t974, t975, t976, t977, t978, t979, t980, t981, t982, t983,
+            t984, t985, t986, t987, t988, t989, t990, t991, t992, t993, t994, t995, t996, t997,
+            t998, t999, t1000, t1001, t1002, t1003, t1004, t1005, t1006, t1007, t1008, t1009, t1010,
+            t1011, t1012, t1013, t1014, t1015, t1016, t1017, t1018, t1019, t1020, t1021, t1022,
+        ]
+    };
+    let [t1024, t1025, t1030, t1033, t1034, t1039, t1042, t1043, t1048, t1051, t1052,
+    t1057, t1060, t1061, t1066, t1069, t1070, t1075, t1078, t1079, t1084, t1087, t1088,
+    ] = {
+        let t1023 = p.itz * t1022;
+        let t1024 = fma(
+            fma(t9, t145, t115 * t116)
+                + (fma(-t113, t114, t6 * t146) + fma(t125, t148, t143 * t147)),
+            p.ity,
+            fma(-t1017, t1023, t1020 * t1022),
+        );
+        let t1025 = fma(
+            -(fma(t10, t101, t96 * t116)
+                + (fma(-t7, t108, t95 * t114) + fma(t107, t144, t98 * t143))),
+            p.itx,
+            fma(-t1019, t1022, t1018 * t1023),
+        );
+        let t1026 = fma(t10, t159, -fma(t144, t205, t7 * t158));
+        let t1027 = fma(-t19, t116, fma(t143, t180, t15 * t114));
+        let t1028 = p.isy * t1027;
+        let t1029 = p.isx * t1026;
+        let t1030 = fma(
+            fma(t20, t207, t159 * t161)
+                + (fma(t16, t208, t158 * t160) + fma(-t205, t206, t162 * t210)),
+            p.isz,
+            fma(-t1027, t1029, t1026 * t1028),
+        );
+        let t1031 = fma(t20, t161, fma(t162, t206, t16 * t160));
+        let t1032 = p.isz * t1031;
+        let t1033 = fma(
+            fma(-t114, t160, t15 * t146) + fma(t148, t180, t143 * t206)
+                - fma(t19, t145, t116 * t161),
+            p.isy,
+            fma(-t1026, t1032, t1029 * t1031),
+        );
+        let t1034 = fma(
+            fma(-t116, t159, t10 * t204)
+                - (fma(-t7, t199, t114 * t158) + fma(t144, t202, t143 * t205)),
+            p.isx,
+            fma(-t1028, t1031, t1027 * t1032),
+        );
+        let t1035 = fma(t34, t276, fma(t326, t328, t32 * t275));
+        let t1036 = fma(-t26, t278, fma(t241, t327, t23 * t277));
+        let t1037 = p.ify * t1036;
+        let t1038 = p.ifx * t1035;
+        let t1039 = fma(
+            fma(t33, t268, t224 * t276)
+                + (fma(t272, t334, t267 * t326) - fma(t31, t269, t222 * t275)),
+            p.ifz,
+            fma(-t1036, t1038, t1035 * t1037),
+        );
+        let t1040 = fma(t33, t224, fma(-t31, t222, t267 * t334));
+        let t1041 = p.ifz * t1040;
+        let t1042 = fma(
+            fma(-t222, t277, t23 * t329) + fma(t241, t332, t267 * t327)
+                - fma(t26, t333, t224 * t278),
+            p.ify,
+            fma(-t1035, t1041, t1038 * t1040),
+        );
+        let t1043 = fma(
+            fma(-t276, t278, t34 * t325)
+                + (fma(t32, t321, t275 * t277) + fma(t324, t328, t326 * t327)),
+            p.ifx,
+            fma(-t1037, t1040, t1036 * t1041),
+        );
+        let t1044 = fma(t34, t355, fma(t328, t398, t32 * t354));
+        let t1045 = fma(-t38, t278, fma(t327, t402, t36 * t277));
+        let t1046 = p.iey * t1045;
+        let t1047 = p.iex * t1044;
+        let t1048 = fma(
+            fma(t39, t397, t353 * t355)
+                + (fma(t37, t393, t352 * t354) + fma(t396, t403, t398 * t401)),
+            p.iez,
+            fma(-t1045, t1047, t1044 * t1046),
+        );
+        let t1049 = fma(t39, t353, fma(t401, t403, t37 * t352));
+        let t1050 = p.iez * t1049;
+        let t1051 = fma(
+            fma(t36, t329, t277 * t352) + fma(t332, t402, t327 * t401)
+                - fma(t38, t333, t278 * t353),
+            p.iey,
+            fma(-t1044, t1050, t1047 * t1049),
+        );
+        let t1052 = fma(
+            fma(
+                -t278, t355,
+                t34
+                    * (fma(c_qr9, t325, -t389) - fma(t33, t386, t389)
+                        - (fma(s_qr9, t268, t390) + fma(-t26, t384, t390))),
+            )
+                + (fma(
+                    t32,
+                    fma(c_qr9, t321, -t391) - fma(t31, t386, t391)
+                        + (fma(t23, t384, t392) + fma(s_qr9, t269, t392)),
+                    t277 * t354,
+                )
+                    + fma(
+                        t328,
+                        fma(c_qr9, t324, -t399) - fma(t334, t386, t399)
+                            - (fma(s_qr9, t272, t400) + fma(-t241, t384, t400)),
+                        t327 * t398,
+                    )),
+            p.iex,
+            fma(-t1046, t1049, t1045 * t1050),
+        );
+        let t1053 = fma(t48, t436, -fma(t438, t484, t45 * t435));
+        let t1054 = fma(t47, t456, fma(t465, t483, t44 * t454));
+        let t1055 = p.ity * t1054;
+        let t1056 = p.itx * t1053;
+        let t1057 = fma(
+            p.itz,
+            fma(t41, t489, t435 * t453) + fma(-t438, t487, t43 * t490)
+                - fma(-s_ql4, t491, t436 * t455),
+            fma(-t1054, t1056, t1053 * t1055),
+        );
+        let t1058 = fma(-s_ql4, t455, fma(t43, t487, t41 * t453));
+        let t1059 = p.itz * t1058;
+        let t1060 = fma(
+            p.ity,
+            fma(t47, t485, t455 * t456)
+                + (fma(-t453, t454, t44 * t486) + fma(t465, t488, t483 * t487)),
+            fma(-t1053, t1059, t1056 * t1058),
+        );
+        let t1061 = fma(
+            -p.itx,
+            fma(t48, t441, t436 * t456)
+                + (fma(-t45, t448, t435 * t454) + fma(t447, t484, t438 * t483)),
+            fma(-t1055, t1058, t1054 * t1059),
+        );
+        let t1062 = fma(t48, t498, -fma(t484, t544, t45 * t497));
+        let t1063 = fma(-t57, t456, fma(t483, t519, t53 * t454));
+        let t1064 = p.isy * t1063;
+        let t1065 = p.isx * t1062;
+        let t1066 = fma(
+            p.isz,
+            fma(t58, t546, t498 * t500)
+                + (fma(t54, t547, t497 * t499) + fma(-t544, t545, t501 * t549)),
+            fma(-t1063, t1065, t1062 * t1064),
+        );
+        let t1067 = fma(t58, t500, fma(t501, t545, t54 * t499));
+        let t1068 = p.isz * t1067;
+        let t1069 = fma(
+            p.isy,
+            fma(-t454, t499, t53 * t486) + fma(t488, t519, t483 * t545)
+                - fma(t57, t485, t456 * t500),
+            fma(-t1062, t1068, t1065 * t1067),
+        );
+        let t1070 = fma(
+            p.isx,
+            fma(-t456, t498, t48 * t543)
+                - (fma(-t45, t538, t454 * t497) + fma(t484, t541, t483 * t544)),
+            fma(-t1064, t1067, t1063 * t1068),
+        );
+        let t1071 = fma(t72, t614, fma(t664, t666, t70 * t613));
+        let t1072 = fma(-t64, t616, fma(t579, t665, t61 * t615));
+        let t1073 = p.ify * t1072;
+        let t1074 = p.ifx * t1071;
+        let t1075 = fma(
+            p.ifz,
+            fma(t71, t606, t562 * t614)
+                + (fma(t610, t672, t605 * t664) - fma(t69, t607, t560 * t613)),
+            fma(-t1072, t1074, t1071 * t1073),
+        );
+        let t1076 = fma(t71, t562, fma(-t69, t560, t605 * t672));
+        let t1077 = p.ifz * t1076;
+        let t1078 = fma(
+            p.ify,
+            fma(-t560, t615, t61 * t667) + fma(t579, t670, t605 * t665)
+                - fma(t64, t671, t562 * t616),
+            fma(-t1071, t1077, t1074 * t1076),
+        );
+        let t1079 = fma(
+            p.ifx,
+            fma(-t614, t616, t72 * t663)
+                + (fma(t70, t659, t613 * t615) + fma(t662, t666, t664 * t665)),
+            fma(-t1073, t1076, t1072 * t1077),
+        );
+        let t1080 = fma(t72, t692, fma(t666, t735, t70 * t691));
+        let t1081 = fma(-t76, t616, fma(t665, t739, t74 * t615));
+        let t1082 = p.iey * t1081;
+        let t1083 = p.iex * t1080;
+        let t1084 = fma(
+            p.iez,
+            fma(t77, t734, t690 * t692)
+                + (fma(t75, t730, t689 * t691) + fma(t733, t740, t735 * t738)),
+            fma(-t1081, t1083, t1080 * t1082),
+        );
+        let t1085 = fma(t77, t690, fma(t738, t740, t75 * t689));
+        let t1086 = p.iez * t1085;
+        let t1087 = fma(
+            p.iey,
+            fma(t74, t667, t615 * t689) + fma(t670, t739, t665 * t738)
+                - fma(t76, t671, t616 * t690),
+            fma(-t1080, t1086, t1083 * t1085),
+        );
+        let t1088 = fma(
+            p.iex,
+            fma(
+                -t616, t692,
+                t72
+                    * (fma(c_ql9, t663, -t726) - fma(t71, t723, t726)
+                        - (fma(s_ql9, t606, t727) + fma(-t64, t721, t727))),
+            )
+                + (fma(
+                    t70,
+                    fma(c_ql9, t659, -t728) - fma(t69, t723, t728)
+                        + (fma(t61, t721, t729) + fma(s_ql9, t607, t729)),
+                    t615 * t691,
+                )
+                    + fma(
+                        t666,
+                        fma(c_ql9, t662, -t736) - fma(t672, t723, t736)
+                            - (fma(s_ql9, t610, t737) + fma(-t579, t721, t737)),
+                        t665 * t735,
+                    )),
+            fma(-t1082, t1085, t1081 * t1086),
+        );
+        [
+            t1024, t1025, t1030, t1033, t1034, t1039, t1042, t1043, t1048, t1051, t1052, t1057,
+            t1060, t1061, t1066, t1069, t1070, t1075, t1078, t1079, t1084, t1087, t1088,
+        ]
+    };
+    (
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    p.i1 + fma(t0, t0 * p.m1, t80 * (p.m1 * t80)),
+                    zero, zero, zero, zero, zero, zero, zero, zero, zero, zero, zero, zero, zero,
+                    zero, zero, zero, zero,
+                ],
+                [
+                    zero,
+                    p.i2 + fma(t2, t92, t87 * t91),
+                    t93, zero, zero, zero, zero, zero, zero, zero, zero, zero, zero, zero, zero,
+                    zero, zero, zero,
+                ],
+                [
+                    zero, t93,
+                    p.i3 + fma(t1, t1 * p.m3, t83 * (p.m3 * t83))
+                        + fma(
+                            T::lit(4.0),
+                            t1 * (t1 * p.m2),
+                            T::lit(4.0) * (t83 * (p.m2 * t83)),
+                        )
+                        + fma(
+                            t126, t155,
+                            fma(
+                                t755, t756,
+                                fma(t757, t758, fma(t11, t11 * p.mt, t12 * (t12 * p.mt))),
+                            ),
+                        )
+                        + fma(
+                            t759, t760,
+                            fma(t761, t762, fma(t763, t764, fma(t21, t216, t163 * t215))),
+                        )
+                        + fma(
+                            t765, t766,
+                            fma(t767, t768, fma(t769, t770, fma(t35, t340, t281 * t339))),
+                        )
+                        + fma(
+                            t771, t772,
+                            fma(t773, t774, fma(t775, t776, fma(t40, t409, t358 * t408))),
+                        ),
+                    t787, t807, t828, t835, t840, t842, zero, zero, zero, zero, zero, zero, zero,
+                    zero, zero,
+                ],
+                [
+                    zero, zero, t787,
+                    fma(
+                        t130,
+                        t130 * p.itz,
+                        fma(
+                            t777,
+                            p.itx * t777,
+                            fma(
+                                t119,
+                                p.mt * t119,
+                                fma(t118, p.mt * t118, t117 * (p.mt * t117)),
+                            ),
+                        ),
+                    )
+                        + fma(
+                            t778, t843,
+                            fma(
+                                t779, t844,
+                                fma(
+                                    t780, t845,
+                                    fma(t175, t219, fma(t172, t218, t166 * t217)),
+                                ),
+                            ),
+                        )
+                        + fma(
+                            t781, t846,
+                            fma(
+                                t782, t847,
+                                fma(
+                                    t783, t848,
+                                    fma(t293, t343, fma(t291, t342, t283 * t341)),
+                                ),
+                            ),
+                        )
+                        + fma(
+                            t784, t849,
+                            fma(
+                                t785, t850,
+                                fma(
+                                    t786, t851,
+                                    fma(t373, t412, fma(t371, t411, t360 * t410)),
+                                ),
+                            ),
+                        ),
+                    t852, t853, t854, t855, t856, zero, zero, zero, zero, zero, zero, zero, zero,
+                    zero,
+                ],
+                [
+                    zero, zero, t807, t852,
+                    p.ity
+                        + fma(
+                            t788,
+                            p.isy * t788,
+                            fma(
+                                t791,
+                                p.isx * t791,
+                                fma(
+                                    t177,
+                                    p.ms * t177,
+                                    fma(t790, p.ms * t790, t168 * (p.ms * t168)),
+                                ),
+                            ),
+                        )
+                        + fma(
+                            t794, t857,
+                            fma(
+                                t797, t858,
+                                fma(
+                                    t799, t859,
+                                    fma(t295, t345, fma(t801, t860, t285 * t344)),
+                                ),
+                            ),
+                        )
+                        + fma(
+                            t803, t861,
+                            fma(
+                                t804, t862,
+                                fma(
+                                    t805, t863,
+                                    fma(t375, t414, fma(t806, t864, t362 * t413)),
+                                ),
+                            ),
+                        ),
+                    t865, t866, t867, t868, zero, zero, zero, zero, zero, zero, zero, zero, zero,
+                ],
+                [
+                    zero, zero, t828, t853, t865,
+                    p.isz
+                        + fma(
+                            t179,
+                            p.ms * t179,
+                            fma(t808, p.ms * t808, t169 * (p.ms * t169)),
+                        )
+                        + fma(
+                            t810, t869,
+                            fma(
+                                t813, t870,
+                                fma(t297, t347, fma(t817, t871, t288 * t346)),
+                            ),
+                        )
+                        + fma(
+                            t820, t872,
+                            fma(
+                                t822, t873,
+                                fma(
+                                    t824, t874,
+                                    fma(t377, t416, fma(t827, t875, t366 * t415)),
+                                ),
+                            ),
+                        ),
+                    t876, t877, t878, zero, zero, zero, zero, zero, zero, zero, zero, zero,
+                ],
+                [
+                    zero, zero, t835, t854, t866, t876,
+                    fma(
+                        t829,
+                        p.ifz * t829,
+                        fma(
+                            t830,
+                            p.ify * t830,
+                            fma(t299, t349, fma(t816, t879, t287 * t348)),
+                        ),
+                    )
+                        + fma(
+                            t831, t880,
+                            fma(
+                                t832, t881,
+                                fma(
+                                    t833, t882,
+                                    fma(t379, t418, fma(t834, t883, t367 * t417)),
+                                ),
+                            ),
+                        ),
+                    t884, t885, zero, zero, zero, zero, zero, zero, zero, zero, zero,
+                ],
+                [
+                    zero, zero, t840, t855, t867, t877, t884,
+                    p.ifx
+                        + fma(
+                            t300,
+                            p.mf * t300,
+                            fma(t836, p.mf * t836, t289 * (p.mf * t289)),
+                        )
+                        + fma(
+                            t837,
+                            p.iey * t837,
+                            fma(
+                                t838,
+                                p.iex * t838,
+                                fma(
+                                    t380,
+                                    p.me * t380,
+                                    fma(t839, p.me * t839, t368 * (p.me * t368)),
+                                ),
+                            ),
+                        ),
+                    zero, zero, zero, zero, zero, zero, zero, zero, zero, zero,
+                ],
+                [
+                    zero, zero, t842, t856, t868, t878, t885, zero,
+                    p.iez
+                        + fma(
+                            t381,
+                            p.me * t381,
+                            fma(t841, p.me * t841, t369 * (p.me * t369)),
+                        ),
+                    zero, zero, zero, zero, zero, zero, zero, zero, zero,
+                ],
+                [
+                    zero, zero, zero, zero, zero, zero, zero, zero, zero,
+                    p.i1 + fma(t420, p.m1 * t420, t419 * (p.m1 * t419)),
+                    zero, zero, zero, zero, zero, zero, zero, zero,
+                ],
+                [
+                    zero, zero, zero, zero, zero, zero, zero, zero, zero, zero,
+                    p.i2 + fma(t428, t432, t427 * t431),
+                    t433, zero, zero, zero, zero, zero, zero,
+                ],
+                [
+                    zero, zero, zero, zero, zero, zero, zero, zero, zero, zero, t433,
+                    p.i3 + fma(t424, p.m3 * t424, t423 * (p.m3 * t423))
+                        + fma(
+                            T::lit(4.0),
+                            t424 * (p.m2 * t424),
+                            T::lit(4.0) * (t423 * (p.m2 * t423)),
+                        )
+                        + fma(
+                            t466, t494,
+                            fma(
+                                t886, t887,
+                                fma(t888, t889, fma(t49, t49 * p.mt, t50 * (t50 * p.mt))),
+                            ),
+                        )
+                        + fma(
+                            t890, t891,
+                            fma(t892, t893, fma(t894, t895, fma(t59, t554, t502 * t553))),
+                        )
+                        + fma(
+                            t896, t897,
+                            fma(t898, t899, fma(t900, t901, fma(t73, t677, t619 * t676))),
+                        )
+                        + fma(
+                            t902, t903,
+                            fma(t904, t905, fma(t906, t907, fma(t78, t745, t695 * t744))),
+                        ),
+                    t918, t938, t959, t966, t971, t973,
+                ],
+                [
+                    zero, zero, zero, zero, zero, zero, zero, zero, zero, zero, zero, t918,
+                    fma(
+                        t470,
+                        p.itz * t470,
+                        fma(
+                            t908,
+                            p.itx * t908,
+                            fma(
+                                t459,
+                                p.mt * t459,
+                                fma(t458, p.mt * t458, t457 * (p.mt * t457)),
+                            ),
+                        ),
+                    )
+                        + fma(
+                            t909, t974,
+                            fma(
+                                t910, t975,
+                                fma(
+                                    t911, t976,
+                                    fma(t514, t557, fma(t511, t556, t505 * t555)),
+                                ),
+                            ),
+                        )
+                        + fma(
+                            t912, t977,
+                            fma(
+                                t913, t978,
+                                fma(
+                                    t914, t979,
+                                    fma(t631, t680, fma(t629, t679, t621 * t678)),
+                                ),
+                            ),
+                        )
+                        + fma(
+                            t915, t980,
+                            fma(
+                                t916, t981,
+                                fma(
+                                    t917, t982,
+                                    fma(t710, t748, fma(t708, t747, t697 * t746)),
+                                ),
+                            ),
+                        ),
+                    t983, t984, t985, t986, t987,
+                ],
+                [
+                    zero, zero, zero, zero, zero, zero, zero, zero, zero, zero, zero, t938, t983,
+                    p.ity
+                        + fma(
+                            t919,
+                            p.isy * t919,
+                            fma(
+                                t922,
+                                p.isx * t922,
+                                fma(
+                                    t516,
+                                    p.ms * t516,
+                                    fma(t921, p.ms * t921, t507 * (p.ms * t507)),
+                                ),
+                            ),
+                        )
+                        + fma(
+                            t925, t988,
+                            fma(
+                                t928, t989,
+                                fma(
+                                    t930, t990,
+                                    fma(t633, t682, fma(t932, t991, t623 * t681)),
+                                ),
+                            ),
+                        )
+                        + fma(
+                            t934, t992,
+                            fma(
+                                t935, t993,
+                                fma(
+                                    t936, t994,
+                                    fma(t712, t750, fma(t937, t995, t699 * t749)),
+                                ),
+                            ),
+                        ),
+                    t996, t997, t998, t999,
+                ],
+                [
+                    zero, zero, zero, zero, zero, zero, zero, zero, zero, zero, zero, t959, t984,
+                    t996,
+                    p.isz
+                        + fma(
+                            t518,
+                            p.ms * t518,
+                            fma(t939, p.ms * t939, t508 * (p.ms * t508)),
+                        )
+                        + fma(
+                            t941, t1000,
+                            fma(
+                                t944, t1001,
+                                fma(t635, t684, fma(t948, t1002, t626 * t683)),
+                            ),
+                        )
+                        + fma(
+                            t951, t1003,
+                            fma(
+                                t953, t1004,
+                                fma(
+                                    t955, t1005,
+                                    fma(t714, t752, fma(t958, t1006, t703 * t751)),
+                                ),
+                            ),
+                        ),
+                    t1007, t1008, t1009,
+                ],
+                [
+                    zero, zero, zero, zero, zero, zero, zero, zero, zero, zero, zero, t966, t985,
+                    t997, t1007,
+                    fma(
+                        t960,
+                        p.ifz * t960,
+                        fma(
+                            t961,
+                            p.ify * t961,
+                            fma(t637, t686, fma(t947, t1010, t625 * t685)),
+                        ),
+                    )
+                        + fma(
+                            t962, t1011,
+                            fma(
+                                t963, t1012,
+                                fma(
+                                    t964, t1013,
+                                    fma(t716, t754, fma(t965, t1014, t704 * t753)),
+                                ),
+                            ),
+                        ),
+                    t1015, t1016,
+                ],
+                [
+                    zero, zero, zero, zero, zero, zero, zero, zero, zero, zero, zero, t971, t986,
+                    t998, t1008, t1015,
+                    p.ifx
+                        + fma(
+                            t638,
+                            p.mf * t638,
+                            fma(t967, p.mf * t967, t627 * (p.mf * t627)),
+                        )
+                        + fma(
+                            t968,
+                            p.iey * t968,
+                            fma(
+                                t969,
+                                p.iex * t969,
+                                fma(
+                                    t717,
+                                    p.me * t717,
+                                    fma(t970, p.me * t970, t705 * (p.me * t705)),
+                                ),
+                            ),
+                        ),
+                    zero,
+                ],
+                [
+                    zero, zero, zero, zero, zero, zero, zero, zero, zero, zero, zero, t973, t987,
+                    t999, t1009, t1016, zero,
+                    p.iez
+                        + fma(
+                            t718,
+                            p.me * t718,
+                            fma(t972, p.me * t972, t706 * (p.me * t706)),
+                        ),
+                ],
+            ]),
+        ),
+        nalgebra::SVector::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    t0 * t79,
+                    fma(t2, t90, fma(-t87, t88, t2 * t89)),
+                    fma(
+                        t40, t407,
+                        fma(
+                            t35, t338,
+                            fma(
+                                t21, t214,
+                                fma(t11, t154, fma(T::lit(2.0), t1 * t90, t1 * t86)),
+                            ),
+                        ),
+                    )
+                        + (fma(T::lit(2.0), t1 * t89, (-T::lit(2.0)) * (t83 * t88))
+                            + fma(
+                                t126, t1021,
+                                fma(
+                                    t755, t1024,
+                                    fma(-t757, t1025, fma(-t12, t152, t11 * t153)),
+                                ),
+                            )
+                            + fma(
+                                t759, t1030,
+                                fma(
+                                    t761, t1033,
+                                    fma(-t763, t1034, fma(-t163, t211, t21 * t212)),
+                                ),
+                            )
+                            + fma(
+                                t765, t1039,
+                                fma(
+                                    t767, t1042,
+                                    fma(t769, t1043, fma(-t281, t335, t35 * t336)),
+                                ),
+                            )
+                            + fma(
+                                t771, t1048,
+                                fma(
+                                    t773, t1051,
+                                    fma(t775, t1052, fma(t40, t405, t358 * t404)),
+                                ),
+                            )),
+                    fma(t371, t407, fma(t291, t338, fma(t172, t214, t118 * t154)))
+                        + (fma(
+                            t130, t1021,
+                            fma(
+                                t777, t1025,
+                                fma(
+                                    -t119,
+                                    p.mt * (p.ct * t101),
+                                    fma(t118, t153, t117 * t152),
+                                ),
+                            ),
+                        )
+                            + fma(
+                                t778, t1030,
+                                fma(
+                                    t779, t1033,
+                                    fma(
+                                        t780, t1034,
+                                        fma(t175, t213, fma(t172, t212, t166 * t211)),
+                                    ),
+                                ),
+                            )
+                            + fma(
+                                t781, t1039,
+                                fma(
+                                    t782, t1042,
+                                    fma(
+                                        t783, t1043,
+                                        fma(t293, t337, fma(t291, t336, t283 * t335)),
+                                    ),
+                                ),
+                            )
+                            + fma(
+                                t784, t1048,
+                                fma(
+                                    t785, t1051,
+                                    fma(
+                                        t786, t1052,
+                                        fma(t373, t406, fma(t371, t405, t360 * t404)),
+                                    ),
+                                ),
+                            )),
+                    t1024
+                        + fma(
+                            t788, t1033,
+                            fma(
+                                t791, t1034,
+                                fma(t177, t213, fma(t212, t790, t168 * t211)),
+                            ),
+                        )
+                        + fma(
+                            t794, t1039,
+                            fma(
+                                t797, t1042,
+                                fma(
+                                    t799, t1043,
+                                    fma(t295, t337, fma(t336, t801, t285 * t335)),
+                                ),
+                            ),
+                        )
+                        + fma(
+                            t803, t1048,
+                            fma(
+                                t804, t1051,
+                                fma(
+                                    t805, t1052,
+                                    fma(t375, t406, fma(t405, t806, t362 * t404)),
+                                ),
+                            ),
+                        ) + fma(t407, t806, fma(t338, t801, t214 * t790)),
+                    t1030 + fma(t179, t213, fma(-t169, t211, t212 * t808))
+                        + fma(
+                            t810, t1039,
+                            fma(
+                                t813, t1042,
+                                fma(t297, t337, fma(-t288, t335, t336 * t817)),
+                            ),
+                        )
+                        + fma(
+                            t820, t1048,
+                            fma(
+                                t822, t1051,
+                                fma(
+                                    t824, t1052,
+                                    fma(t377, t406, fma(t405, t827, t366 * t404)),
+                                ),
+                            ),
+                        ) + fma(t407, t827, fma(t338, t817, t214 * t808)),
+                    fma(
+                        t829, t1039,
+                        fma(t830, t1042, fma(t299, t337, fma(t336, t816, t287 * t335))),
+                    )
+                        + fma(
+                            t831, t1048,
+                            fma(
+                                t832, t1051,
+                                fma(
+                                    t833, t1052,
+                                    fma(t379, t406, fma(-t367, t404, t405 * t834)),
+                                ),
+                            ),
+                        ) + fma(t407, t834, t338 * t816),
+                    t1043 + fma(-t300, t337, fma(-t336, t836, t289 * t335))
+                        + fma(
+                            t837, t1051,
+                            fma(
+                                t838, t1052,
+                                fma(t380, t406, fma(t405, t839, t368 * t404)),
+                            ),
+                        ) + fma(-t338, t836, t407 * t839),
+                    fma(
+                        t407, t841,
+                        t1048 + fma(t381, t406, fma(t405, t841, t369 * t404)),
+                    ),
+                    t79 * t420,
+                    fma(t90, t428, fma(-t427, t429, t428 * t430)),
+                    fma(
+                        t78, t407,
+                        fma(
+                            t73, t338,
+                            fma(
+                                t59, t214,
+                                fma(t49, t154, fma(T::lit(2.0), t90 * t424, t86 * t424)),
+                            ),
+                        ),
+                    )
+                        + (fma(T::lit(2.0), t424 * t430, (-T::lit(2.0)) * (t423 * t429))
+                            + fma(
+                                t466, t1057,
+                                fma(
+                                    t886, t1060,
+                                    fma(-t888, t1061, fma(-t50, t492, t49 * t493)),
+                                ),
+                            )
+                            + fma(
+                                t890, t1066,
+                                fma(
+                                    t892, t1069,
+                                    fma(-t894, t1070, fma(-t502, t550, t59 * t551)),
+                                ),
+                            )
+                            + fma(
+                                t896, t1075,
+                                fma(
+                                    t898, t1078,
+                                    fma(t900, t1079, fma(-t619, t673, t73 * t674)),
+                                ),
+                            )
+                            + fma(
+                                t902, t1084,
+                                fma(
+                                    t904, t1087,
+                                    fma(t906, t1088, fma(t78, t742, t695 * t741)),
+                                ),
+                            )),
+                    fma(t407, t708, fma(t338, t629, fma(t214, t511, t154 * t458)))
+                        + (fma(
+                            t470, t1057,
+                            fma(
+                                t908, t1061,
+                                fma(
+                                    -t459,
+                                    p.mt * (p.ct * t441),
+                                    fma(t458, t493, t457 * t492),
+                                ),
+                            ),
+                        )
+                            + fma(
+                                t909, t1066,
+                                fma(
+                                    t910, t1069,
+                                    fma(
+                                        t911, t1070,
+                                        fma(t514, t552, fma(t511, t551, t505 * t550)),
+                                    ),
+                                ),
+                            )
+                            + fma(
+                                t912, t1075,
+                                fma(
+                                    t913, t1078,
+                                    fma(
+                                        t914, t1079,
+                                        fma(t631, t675, fma(t629, t674, t621 * t673)),
+                                    ),
+                                ),
+                            )
+                            + fma(
+                                t915, t1084,
+                                fma(
+                                    t916, t1087,
+                                    fma(
+                                        t917, t1088,
+                                        fma(t710, t743, fma(t708, t742, t697 * t741)),
+                                    ),
+                                ),
+                            )),
+                    t1060
+                        + fma(
+                            t919, t1069,
+                            fma(
+                                t922, t1070,
+                                fma(t516, t552, fma(t551, t921, t507 * t550)),
+                            ),
+                        )
+                        + fma(
+                            t925, t1075,
+                            fma(
+                                t928, t1078,
+                                fma(
+                                    t930, t1079,
+                                    fma(t633, t675, fma(t674, t932, t623 * t673)),
+                                ),
+                            ),
+                        )
+                        + fma(
+                            t934, t1084,
+                            fma(
+                                t935, t1087,
+                                fma(
+                                    t936, t1088,
+                                    fma(t712, t743, fma(t742, t937, t699 * t741)),
+                                ),
+                            ),
+                        ) + fma(t407, t937, fma(t338, t932, t214 * t921)),
+                    t1066 + fma(t518, t552, fma(-t508, t550, t551 * t939))
+                        + fma(
+                            t941, t1075,
+                            fma(
+                                t944, t1078,
+                                fma(t635, t675, fma(-t626, t673, t674 * t948)),
+                            ),
+                        )
+                        + fma(
+                            t951, t1084,
+                            fma(
+                                t953, t1087,
+                                fma(
+                                    t955, t1088,
+                                    fma(t714, t743, fma(t742, t958, t703 * t741)),
+                                ),
+                            ),
+                        ) + fma(t407, t958, fma(t338, t948, t214 * t939)),
+                    fma(
+                        t960, t1075,
+                        fma(t961, t1078, fma(t637, t675, fma(t674, t947, t625 * t673))),
+                    )
+                        + fma(
+                            t962, t1084,
+                            fma(
+                                t963, t1087,
+                                fma(
+                                    t964, t1088,
+                                    fma(t716, t743, fma(-t704, t741, t742 * t965)),
+                                ),
+                            ),
+                        ) + fma(t407, t965, t338 * t947),
+                    t1079 + fma(-t638, t675, fma(-t674, t967, t627 * t673))
+                        + fma(
+                            t968, t1087,
+                            fma(
+                                t969, t1088,
+                                fma(t717, t743, fma(t742, t970, t705 * t741)),
+                            ),
+                        ) + fma(-t338, t967, t407 * t970),
+                    fma(
+                        t407, t972,
+                        t1084 + fma(t718, t743, fma(t742, t972, t706 * t741)),
+                    ),
+                ],
+            ]),
+        ),
+    )
+}
 /// The stacked coupling matrix C(q) = ∂u/∂q̇ of all bodies, in body order (Eq. 3 and 7).
 ///
 /// Cost: 488 additions, 876 multiplications, 0 divisions, 18 sin_cos calls (1382 operations). Built from the structured form.
@@ -13616,7 +16108,7 @@ pub fn forward_dynamics<T: crate::Real>(
 /// The operation count of every straight-line function (additions, multiplications, divisions and
 /// sin_cos calls after common-subexpression elimination), as in each function's documentation, and how
 /// many of those operations are sin_cos calls (each gives a sine and a cosine).
-pub const OPERATION_COUNTS: [(&str, usize, usize); 32] = [
+pub const OPERATION_COUNTS: [(&str, usize, usize); 33] = [
     ("mass_matrix", 2626, 18),
     ("gravity", 421, 18),
     ("input_matrix", 0, 0),
@@ -13624,6 +16116,7 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 32] = [
     ("bias", 4232, 36),
     ("mass_matrix_bias_gravity", 5065, 18),
     ("mass_matrix_and_rhs", 5101, 18),
+    ("mass_matrix_and_nonlinear_effects", 5081, 18),
     ("coupling_matrix", 1382, 18),
     ("kinetic_energy", 1101, 18),
     ("potential_energy", 157, 18),

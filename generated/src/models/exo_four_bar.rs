@@ -879,6 +879,136 @@ pub fn mass_matrix_and_rhs<T: crate::Number>(
         ),
     )
 }
+/// M(q) and the nonlinear effects h(q, q̇) + g(q) in one call, with their shared work done once: the outputs of Pinocchio's `crba` and `nonLinearEffects`, for computed-torque control (τ = M v + h + g).
+///
+/// Cost: 34 additions, 122 multiplications, 5 divisions, 4 sin_cos calls (165 operations). Built from the expanded form.
+#[inline]
+pub fn mass_matrix_and_nonlinear_effects<T: crate::Number>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+) -> (nalgebra::SMatrix<T, DOF, DOF>, nalgebra::SVector<T, DOF>) {
+    let [[q1, q2, q3, q4]] = q.data.0;
+    let [[dq1, dq4]] = qd.data.0;
+    let fma = T::fmuladd;
+    let zero = T::lit(0.0);
+    let ([s_q2, s_q3, s_q1, s_q4], [c_q2, c_q3, c_q1, c_q4]) = crate::sin_cos_array([
+        q2, q3, q1, q4,
+    ]);
+    let t0 = p.l1 * p.l1;
+    let t1 = T::lit(1.0) / p.l3;
+    let t2 = fma(-s_q2, c_q3, s_q3 * c_q2);
+    let t3 = T::lit(1.0) / t2;
+    let t4 = s_q2 * c_q1;
+    let t5 = fma(s_q1, c_q2, -t4);
+    let t6 = p.l1 * t1 * t3 * t5;
+    let t7 = t6 * t6;
+    let t8 = p.l3 * p.l3;
+    let t9 = fma(p.m3, t8, p.i3) + p.i4y;
+    let t10 = c_q4 * c_q4;
+    let t11 = p.m4 * (p.l4 * p.l4);
+    let t12 = t11 + p.i4z - p.i4y;
+    let t13 = s_q1 * c_q3;
+    let t14 = s_q3 * c_q1;
+    let t15 = t14 - t13;
+    let t16 = T::lit(1.0) / t8;
+    let t17 = dq1 * dq1;
+    let t18 = T::lit(1.0) / (t2 * t2);
+    let t19 = s_q1 * s_q2;
+    let t20 = c_q1 * c_q2;
+    let t21 = T::lit(1.0) / p.l2;
+    let t22 = t14 * p.l1;
+    let t23 = t19 * s_q3 * c_q2 * p.l1;
+    let t24 = c_q2 * c_q2;
+    let t25 = t13 * t24 * p.l1;
+    let t26 = t4 * c_q2 * c_q3 * p.l1;
+    let t27 = t14 * t24 * p.l1;
+    let t28 = fma(
+        -t27 * t1 * t18,
+        t5,
+        fma(
+            -t25 * t1 * t18,
+            t5,
+            fma(
+                -t23 * t1 * t18,
+                t5,
+                fma(
+                    -t26 * t21 * t18,
+                    t15,
+                    fma(
+                        -t22 * t21 * t18,
+                        t15,
+                        fma(
+                            -t20 * p.l1 * t21 * t3,
+                            t15,
+                            fma(
+                                -t19 * p.l1 * t21 * t3,
+                                t15,
+                                fma(
+                                    t26 * t1 * t18,
+                                    t5,
+                                    fma(
+                                        t27 * t21 * t18,
+                                        t15,
+                                        fma(
+                                            t25 * t21 * t18,
+                                            t15,
+                                            fma(
+                                                t23 * t21 * t18,
+                                                t15,
+                                                fma(t22 * t1 * t18, t5, t19 + t20),
+                                            ),
+                                        ),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        ),
+    );
+    (
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [fma(t10 * t7, t12, fma(t7, t9, fma(p.m1, t0, p.i1))), zero],
+                [zero, t11 + p.i4x],
+            ]),
+        ),
+        nalgebra::SVector::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    fma(
+                        t10 * t0 * t16 * t17 * t18 * t12 * t28,
+                        t5,
+                        fma(
+                            T::lit(2.0),
+                            s_q4 * c_q4 * dq1 * dq4 * t7 * (p.i4y - t11 - p.i4z),
+                            fma(
+                                t0 * t16 * t17 * t18 * t9 * t28,
+                                t5,
+                                fma(
+                                    s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * p.g * t1 * t3,
+                                    t5,
+                                    fma(
+                                        c_q3 * p.l1 * p.g * t3 * fma(T::lit(2.0), p.m2, p.m3),
+                                        t5,
+                                        fma(
+                                            c_q2 * p.l1 * p.m2 * p.g * t3,
+                                            t15,
+                                            c_q1 * p.m1 * p.l1 * p.g,
+                                        ),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                    s_q4 * fma(c_q4 * t17 * t7, t12, c_q3 * p.m4 * p.l4 * p.g),
+                ],
+            ]),
+        ),
+    )
+}
 /// The stacked coupling matrix C(q) = ∂u/∂q̇ of all bodies, in body order (Eq. 3 and 7).
 ///
 /// Cost: 5 additions, 53 multiplications, 3 divisions, 4 sin_cos calls (65 operations). Built from the expanded form.
@@ -2752,7 +2882,7 @@ pub fn solve_closure<T: crate::Real>(
 /// The operation count of every straight-line function (additions, multiplications, divisions and
 /// sin_cos calls after common-subexpression elimination), as in each function's documentation, and how
 /// many of those operations are sin_cos calls (each gives a sine and a cosine).
-pub const OPERATION_COUNTS: [(&str, usize, usize); 22] = [
+pub const OPERATION_COUNTS: [(&str, usize, usize); 23] = [
     ("mass_matrix", 34, 4),
     ("gravity", 42, 4),
     ("input_matrix", 0, 0),
@@ -2761,6 +2891,7 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 22] = [
     ("inverse_dynamics", 171, 4),
     ("mass_matrix_bias_gravity", 161, 4),
     ("mass_matrix_and_rhs", 165, 4),
+    ("mass_matrix_and_nonlinear_effects", 165, 4),
     ("coupling_matrix", 65, 4),
     ("kinetic_energy", 42, 4),
     ("potential_energy", 22, 4),

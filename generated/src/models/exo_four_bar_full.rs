@@ -1463,6 +1463,250 @@ pub fn mass_matrix_and_rhs<T: crate::Number>(
         ),
     )
 }
+/// M(q) and the nonlinear effects h(q, q̇) + g(q) in one call, with their shared work done once: the outputs of Pinocchio's `crba` and `nonLinearEffects`, for computed-torque control (τ = M v + h + g).
+///
+/// Cost: 61 additions, 246 multiplications, 6 divisions, 4 sin_cos calls (317 operations). Built from the expanded form.
+#[inline]
+pub fn mass_matrix_and_nonlinear_effects<T: crate::Number>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+) -> (nalgebra::SMatrix<T, DOF, DOF>, nalgebra::SVector<T, DOF>) {
+    let [[q1, q2, q3, q4]] = q.data.0;
+    let [[dq1, dq4]] = qd.data.0;
+    let fma = T::fmuladd;
+    let zero = T::lit(0.0);
+    let ([s_q2, s_q3, s_q1, s_q4], [c_q2, c_q3, c_q1, c_q4]) = crate::sin_cos_array([
+        q2, q3, q1, q4,
+    ]);
+    let t0 = p.l1 * p.l1;
+    let t1 = T::lit(1.0) / p.l2;
+    let t2 = s_q2 * c_q3;
+    let t3 = s_q3 * c_q2;
+    let t4 = t3 - t2;
+    let t5 = T::lit(1.0) / t4;
+    let t6 = s_q1 * c_q3;
+    let t7 = s_q3 * c_q1;
+    let t8 = t7 - t6;
+    let t9 = p.l1 * t1 * t5 * t8;
+    let t10 = t9 * t9;
+    let t11 = p.l2 * p.l2;
+    let t12 = fma(p.m2, t11, p.i2);
+    let t13 = T::lit(1.0) / p.l3;
+    let t14 = s_q1 * c_q2;
+    let t15 = s_q2 * c_q1;
+    let t16 = t14 - t15;
+    let t17 = p.l1 * t13 * t5 * t16;
+    let t18 = t17 * t17;
+    let t19 = p.l3 * p.l3;
+    let t20 = fma(T::lit(4.0), p.m2 * t19, fma(p.m3, t19, p.i3)) + p.i4y;
+    let t21 = s_q2 * s_q3 * p.m2 * t0;
+    let t22 = T::lit(1.0) / (t4 * t4);
+    let t23 = c_q2 * c_q3 * p.m2 * t0;
+    let t24 = c_q4 * c_q4;
+    let t25 = p.m4 * (p.l4 * p.l4);
+    let t26 = t25 + p.i4z - p.i4y;
+    let t27 = dq1 * dq1;
+    let t28 = s_q1 * s_q3;
+    let t29 = c_q1 * c_q3;
+    let t30 = t15 * p.l1;
+    let t31 = s_q1 * s_q2;
+    let t32 = t31 * s_q3;
+    let t33 = t32 * c_q3 * p.l1;
+    let t34 = c_q3 * c_q3;
+    let t35 = t14 * t34 * p.l1;
+    let t36 = t15 * t34 * p.l1;
+    let t37 = t7 * c_q2 * c_q3 * p.l1;
+    let t38 = fma(
+        -t37 * t13 * t22,
+        t16,
+        fma(
+            -t36 * t1 * t22,
+            t8,
+            fma(
+                -t35 * t1 * t22,
+                t8,
+                fma(
+                    -t33 * t1 * t22,
+                    t8,
+                    fma(
+                        -t30 * t13 * t22,
+                        t16,
+                        fma(
+                            t36 * t13 * t22,
+                            t16,
+                            fma(
+                                t35 * t13 * t22,
+                                t16,
+                                fma(
+                                    t33 * t13 * t22,
+                                    t16,
+                                    fma(
+                                        t37 * t1 * t22,
+                                        t8,
+                                        fma(
+                                            t30 * t1 * t22,
+                                            t8,
+                                            fma(t29 * p.l1 * t13 * t5, t16, t28 * p.l1 * t13 * t5 * t16),
+                                        ),
+                                    ),
+                                ),
+                            ),
+                        ) - t28 - t29,
+                    ),
+                ),
+            ),
+        ),
+    );
+    let t39 = T::lit(1.0) / t19;
+    let t40 = c_q1 * c_q2;
+    let t41 = t7 * p.l1;
+    let t42 = t32 * c_q2 * p.l1;
+    let t43 = c_q2 * c_q2;
+    let t44 = t6 * t43 * p.l1;
+    let t45 = t15 * c_q2 * c_q3 * p.l1;
+    let t46 = t7 * t43 * p.l1;
+    let t47 = fma(
+        -t46 * t13 * t22,
+        t16,
+        fma(
+            -t44 * t13 * t22,
+            t16,
+            fma(
+                -t42 * t13 * t22,
+                t16,
+                fma(
+                    -t45 * t1 * t22,
+                    t8,
+                    fma(
+                        -t41 * t1 * t22,
+                        t8,
+                        fma(
+                            -t40 * p.l1 * t1 * t5,
+                            t8,
+                            fma(
+                                -t31 * p.l1 * t1 * t5,
+                                t8,
+                                fma(
+                                    t45 * t13 * t22,
+                                    t16,
+                                    fma(
+                                        t46 * t1 * t22,
+                                        t8,
+                                        fma(
+                                            t44 * t1 * t22,
+                                            t8,
+                                            fma(
+                                                t42 * t1 * t22,
+                                                t8,
+                                                fma(t41 * t13 * t22, t16, t31 + t40),
+                                            ),
+                                        ),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                ),
+            ),
+        ),
+    );
+    let t48 = t21 * t27 * t22;
+    let t49 = t23 * t27 * t22;
+    let t50 = t2 * p.l1 * p.m2;
+    let t51 = t3 * p.l1 * p.m2;
+    (
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    fma(
+                        t24 * t18,
+                        t26,
+                        fma(
+                            T::lit(4.0),
+                            t23 * t22 * t8 * t16,
+                            fma(
+                                T::lit(4.0),
+                                t21 * t22 * t8 * t16,
+                                fma(t18, t20, fma(t10, t12, fma(p.m1, t0, p.i1))),
+                            ),
+                        ),
+                    ),
+                    zero,
+                ],
+                [zero, t25 + p.i4x],
+            ]),
+        ),
+        nalgebra::SVector::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    fma(
+                        -T::lit(2.0),
+                        t50 * p.l2 * t27 * t10 * t5 * t16,
+                        fma(
+                            -T::lit(2.0),
+                            t51 * p.l3 * t27 * t18 * t5 * t8,
+                            fma(
+                                T::lit(2.0),
+                                t51 * p.l2 * t27 * t10 * t5 * t16,
+                                fma(
+                                    T::lit(2.0),
+                                    t50 * p.l3 * t27 * t18 * t5 * t8,
+                                    fma(
+                                        t24 * t0 * t39 * t27 * t22 * t26 * t47,
+                                        t16,
+                                        fma(
+                                            T::lit(2.0),
+                                            t49 * t38 * t16,
+                                            fma(
+                                                T::lit(2.0),
+                                                t48 * t38 * t16,
+                                                fma(
+                                                    T::lit(2.0),
+                                                    t49 * t8 * t47,
+                                                    fma(
+                                                        T::lit(2.0),
+                                                        t48 * t8 * t47,
+                                                        fma(
+                                                            T::lit(2.0),
+                                                            s_q4 * c_q4 * dq1 * dq4 * t18 * (p.i4y - t25 - p.i4z),
+                                                            fma(
+                                                                t0 * t39 * t27 * t22 * t20 * t47,
+                                                                t16,
+                                                                fma(
+                                                                    t0 * (T::lit(1.0) / t11) * t27 * t22 * t38 * t8,
+                                                                    t12,
+                                                                    fma(
+                                                                        s_q3 * c_q4 * p.l1 * p.m4 * p.l4 * p.g * t13 * t5,
+                                                                        t16,
+                                                                        fma(
+                                                                            c_q3 * p.l1 * p.g * t5 * fma(T::lit(2.0), p.m2, p.m3),
+                                                                            t16,
+                                                                            fma(
+                                                                                c_q2 * p.l1 * p.m2 * p.g * t5,
+                                                                                t8,
+                                                                                c_q1 * p.m1 * p.l1 * p.g,
+                                                                            ),
+                                                                        ),
+                                                                    ),
+                                                                ),
+                                                            ),
+                                                        ),
+                                                    ),
+                                                ),
+                                            ),
+                                        ),
+                                    ),
+                                ),
+                            ),
+                        ),
+                    ),
+                    s_q4 * fma(c_q4 * t27 * t18, t26, c_q3 * p.m4 * p.l4 * p.g),
+                ],
+            ]),
+        ),
+    )
+}
 /// The stacked coupling matrix C(q) = ∂u/∂q̇ of all bodies, in body order (Eq. 3 and 7).
 ///
 /// Cost: 5 additions, 53 multiplications, 3 divisions, 4 sin_cos calls (65 operations). Built from the expanded form.
@@ -5003,7 +5247,7 @@ pub fn solve_closure<T: crate::Real>(
 /// The operation count of every straight-line function (additions, multiplications, divisions and
 /// sin_cos calls after common-subexpression elimination), as in each function's documentation, and how
 /// many of those operations are sin_cos calls (each gives a sine and a cosine).
-pub const OPERATION_COUNTS: [(&str, usize, usize); 22] = [
+pub const OPERATION_COUNTS: [(&str, usize, usize); 23] = [
     ("mass_matrix", 68, 4),
     ("gravity", 42, 4),
     ("input_matrix", 0, 0),
@@ -5012,6 +5256,7 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 22] = [
     ("inverse_dynamics", 330, 4),
     ("mass_matrix_bias_gravity", 313, 4),
     ("mass_matrix_and_rhs", 317, 4),
+    ("mass_matrix_and_nonlinear_effects", 317, 4),
     ("coupling_matrix", 65, 4),
     ("kinetic_energy", 79, 4),
     ("potential_energy", 22, 4),

@@ -552,6 +552,81 @@ pub fn mass_matrix_and_rhs<T: crate::Number>(
         ),
     )
 }
+/// M(q) and the nonlinear effects h(q, q̇) + g(q) in one call, with their shared work done once: the outputs of Pinocchio's `crba` and `nonLinearEffects`, for computed-torque control (τ = M v + h + g).
+///
+/// Cost: 20 additions, 62 multiplications, 0 divisions, 4 sin_cos calls (86 operations). Built from the expanded form (220 with the structured form).
+#[inline]
+pub fn mass_matrix_and_nonlinear_effects<T: crate::Number>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+) -> (nalgebra::SMatrix<T, DOF, DOF>, nalgebra::SVector<T, DOF>) {
+    let [[q1, q2, q3, q4]] = q.data.0;
+    let [[_, dq2, dq3, dq4]] = qd.data.0;
+    let fma = T::fmuladd;
+    let zero = T::lit(0.0);
+    let ([s_q2, s_q3, s_q4, _], [c_q2, c_q3, c_q4, c_q1]) = crate::sin_cos_array([
+        q2, q3, q4, q1,
+    ]);
+    let t0 = p.m2 * p.l2;
+    let t1 = T::lit(2.0) * (t0 * p.l3 * fma(c_q2, c_q3, s_q2 * s_q3));
+    let t2 = p.l3 * p.l3;
+    let t3 = p.m4 * (p.l4 * p.l4);
+    let t4 = t3 + p.i4z - p.i4y;
+    let t5 = s_q2 * c_q3;
+    let t6 = dq3 * dq3;
+    let t7 = s_q3 * c_q2;
+    let t8 = dq2 * dq2;
+    (
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [fma(p.m1, p.l1 * p.l1, p.i1), zero, zero, zero],
+                [zero, fma(p.m2, p.l2 * p.l2, p.i2), t1, zero],
+                [
+                    zero, t1,
+                    fma(
+                        c_q4 * c_q4,
+                        t4,
+                        fma(T::lit(4.0), p.m2 * t2, fma(p.m3, t2, p.i3)) + p.i4y,
+                    ),
+                    zero,
+                ],
+                [zero, zero, zero, t3 + p.i4x],
+            ]),
+        ),
+        nalgebra::SVector::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    c_q1 * p.m1 * p.l1 * p.g,
+                    t0
+                        * fma(
+                            -T::lit(2.0),
+                            t7 * p.l3 * t6,
+                            fma(T::lit(2.0), t5 * p.l3 * t6, c_q2 * p.g),
+                        ),
+                    fma(
+                        -T::lit(2.0),
+                        t5 * p.m2 * p.l2 * p.l3 * t8,
+                        fma(
+                            T::lit(2.0),
+                            s_q4 * c_q4 * dq3 * dq4 * (p.i4y - t3 - p.i4z),
+                            fma(
+                                T::lit(2.0),
+                                t7 * p.m2 * p.l2 * p.l3 * t8,
+                                fma(
+                                    s_q3 * c_q4 * p.m4 * p.l4,
+                                    p.g,
+                                    c_q3 * p.l3 * p.g * fma(T::lit(2.0), p.m2, p.m3),
+                                ),
+                            ),
+                        ),
+                    ),
+                    s_q4 * fma(c_q4 * t6, t4, c_q3 * p.m4 * p.l4 * p.g),
+                ],
+            ]),
+        ),
+    )
+}
 /// The stacked coupling matrix C(q) = ∂u/∂q̇ of all bodies, in body order (Eq. 3 and 7).
 ///
 /// Cost: 0 additions, 17 multiplications, 0 divisions, 4 sin_cos calls (21 operations). Built from the expanded form (27 with the structured form).
@@ -1309,7 +1384,7 @@ pub fn forward_dynamics<T: crate::Real>(
 /// The operation count of every straight-line function (additions, multiplications, divisions and
 /// sin_cos calls after common-subexpression elimination), as in each function's documentation, and how
 /// many of those operations are sin_cos calls (each gives a sine and a cosine).
-pub const OPERATION_COUNTS: [(&str, usize, usize); 18] = [
+pub const OPERATION_COUNTS: [(&str, usize, usize); 19] = [
     ("mass_matrix", 31, 3),
     ("gravity", 23, 4),
     ("input_matrix", 0, 0),
@@ -1317,6 +1392,7 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 18] = [
     ("bias", 36, 3),
     ("mass_matrix_bias_gravity", 78, 4),
     ("mass_matrix_and_rhs", 83, 4),
+    ("mass_matrix_and_nonlinear_effects", 86, 4),
     ("coupling_matrix", 21, 4),
     ("kinetic_energy", 53, 3),
     ("potential_energy", 22, 4),

@@ -450,6 +450,57 @@ pub fn mass_matrix_and_rhs<T: crate::Number>(
         ),
     )
 }
+/// M(q) and the nonlinear effects h(q, q̇) + g(q) in one call, with their shared work done once: the outputs of Pinocchio's `crba` and `nonLinearEffects`, for computed-torque control (τ = M v + h + g).
+///
+/// Cost: 13 additions, 34 multiplications, 0 divisions, 4 sin_cos calls (51 operations). Built from the expanded form (176 with the structured form).
+#[inline]
+pub fn mass_matrix_and_nonlinear_effects<T: crate::Number>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+) -> (nalgebra::SMatrix<T, DOF, DOF>, nalgebra::SVector<T, DOF>) {
+    let [[q1, q2, q3, q4]] = q.data.0;
+    let [[_, _, dq3, dq4]] = qd.data.0;
+    let fma = T::fmuladd;
+    let zero = T::lit(0.0);
+    let ([s_q4, _, _, s_q3], [c_q4, c_q1, c_q2, c_q3]) = crate::sin_cos_array([
+        q4, q1, q2, q3,
+    ]);
+    let t0 = p.m4 * (p.l4 * p.l4);
+    let t1 = t0 + p.i4z - p.i4y;
+    (
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [fma(p.m1, p.l1 * p.l1, p.i1), zero, zero, zero],
+                [zero, p.i2, zero, zero],
+                [
+                    zero, zero,
+                    fma(c_q4 * c_q4, t1, fma(p.m3, p.l3 * p.l3, p.i3) + p.i4y),
+                    zero,
+                ],
+                [zero, zero, zero, t0 + p.i4x],
+            ]),
+        ),
+        nalgebra::SVector::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    c_q1 * p.m1 * p.l1 * p.g,
+                    c_q2 * p.m2 * p.l2 * p.g,
+                    fma(
+                        T::lit(2.0),
+                        s_q4 * c_q4 * dq3 * dq4 * (p.i4y - t0 - p.i4z),
+                        fma(
+                            s_q3 * c_q4 * p.m4 * p.l4,
+                            p.g,
+                            c_q3 * p.l3 * p.g * fma(T::lit(2.0), p.m2, p.m3),
+                        ),
+                    ),
+                    s_q4 * fma(c_q4 * (dq3 * dq3), t1, c_q3 * p.m4 * p.l4 * p.g),
+                ],
+            ]),
+        ),
+    )
+}
 /// The stacked coupling matrix C(q) = ∂u/∂q̇ of all bodies, in body order (Eq. 3 and 7).
 ///
 /// Cost: 0 additions, 17 multiplications, 0 divisions, 4 sin_cos calls (21 operations). Built from the expanded form (27 with the structured form).
@@ -1030,7 +1081,7 @@ pub fn forward_dynamics<T: crate::Real>(
 /// The operation count of every straight-line function (additions, multiplications, divisions and
 /// sin_cos calls after common-subexpression elimination), as in each function's documentation, and how
 /// many of those operations are sin_cos calls (each gives a sine and a cosine).
-pub const OPERATION_COUNTS: [(&str, usize, usize); 18] = [
+pub const OPERATION_COUNTS: [(&str, usize, usize); 19] = [
     ("mass_matrix", 16, 1),
     ("gravity", 23, 4),
     ("input_matrix", 0, 0),
@@ -1038,6 +1089,7 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 18] = [
     ("bias", 15, 1),
     ("mass_matrix_bias_gravity", 48, 4),
     ("mass_matrix_and_rhs", 52, 4),
+    ("mass_matrix_and_nonlinear_effects", 51, 4),
     ("coupling_matrix", 21, 4),
     ("kinetic_energy", 29, 1),
     ("potential_energy", 22, 4),

@@ -423,6 +423,55 @@ pub fn mass_matrix_and_rhs<T: crate::Number>(
         ),
     )
 }
+/// M(q) and the nonlinear effects h(q, q̇) + g(q) in one call, with their shared work done once: the outputs of Pinocchio's `crba` and `nonLinearEffects`, for computed-torque control (τ = M v + h + g).
+///
+/// Cost: 14 additions, 26 multiplications, 0 divisions, 2 sin_cos calls (42 operations). Built from the expanded form (168 with the structured form).
+#[inline]
+pub fn mass_matrix_and_nonlinear_effects<T: crate::Number>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+) -> (nalgebra::SMatrix<T, DOF, DOF>, nalgebra::SVector<T, DOF>) {
+    let [[q1, q4]] = q.data.0;
+    let [[dq1, dq4]] = qd.data.0;
+    let fma = T::fmuladd;
+    let zero = T::lit(0.0);
+    let ([s_q4, s_q1], [c_q4, c_q1]) = crate::sin_cos_array([q4, q1]);
+    let t0 = p.l1 * p.l1;
+    let t1 = p.m4 * (p.l4 * p.l4);
+    let t2 = t1 + p.i4z - p.i4y;
+    (
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    fma(
+                        c_q4 * c_q4,
+                        t2,
+                        fma(p.m3, t0, fma(p.m1, t0, p.i1)) + p.i3 + p.i4y,
+                    ),
+                    zero,
+                ],
+                [zero, t1 + p.i4x],
+            ]),
+        ),
+        nalgebra::SVector::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    fma(
+                        T::lit(2.0),
+                        s_q4 * c_q4 * dq1 * dq4 * (p.i4y - t1 - p.i4z),
+                        fma(
+                            s_q1 * c_q4 * p.m4 * p.l4,
+                            p.g,
+                            c_q1 * p.l1 * p.g * (p.m1 + p.m3),
+                        ),
+                    ),
+                    s_q4 * fma(c_q4 * (dq1 * dq1), t2, c_q1 * p.m4 * p.l4 * p.g),
+                ],
+            ]),
+        ),
+    )
+}
 /// The stacked coupling matrix C(q) = ∂u/∂q̇ of all bodies, in body order (Eq. 3 and 7).
 ///
 /// Cost: 0 additions, 11 multiplications, 0 divisions, 2 sin_cos calls (13 operations). Built from the expanded form (19 with the structured form).
@@ -859,7 +908,7 @@ pub fn forward_dynamics<T: crate::Real>(
 /// The operation count of every straight-line function (additions, multiplications, divisions and
 /// sin_cos calls after common-subexpression elimination), as in each function's documentation, and how
 /// many of those operations are sin_cos calls (each gives a sine and a cosine).
-pub const OPERATION_COUNTS: [(&str, usize, usize); 18] = [
+pub const OPERATION_COUNTS: [(&str, usize, usize); 19] = [
     ("mass_matrix", 16, 1),
     ("gravity", 14, 2),
     ("input_matrix", 0, 0),
@@ -868,6 +917,7 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 18] = [
     ("inverse_dynamics", 47, 2),
     ("mass_matrix_bias_gravity", 39, 2),
     ("mass_matrix_and_rhs", 43, 2),
+    ("mass_matrix_and_nonlinear_effects", 42, 2),
     ("coupling_matrix", 13, 2),
     ("kinetic_energy", 23, 1),
     ("potential_energy", 10, 2),

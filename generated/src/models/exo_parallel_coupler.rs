@@ -444,6 +444,55 @@ pub fn mass_matrix_and_rhs<T: crate::Number>(
         ),
     )
 }
+/// M(q) and the nonlinear effects h(q, q̇) + g(q) in one call, with their shared work done once: the outputs of Pinocchio's `crba` and `nonLinearEffects`, for computed-torque control (τ = M v + h + g).
+///
+/// Cost: 15 additions, 27 multiplications, 0 divisions, 2 sin_cos calls (44 operations). Built from the expanded form (172 with the structured form).
+#[inline]
+pub fn mass_matrix_and_nonlinear_effects<T: crate::Number>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+) -> (nalgebra::SMatrix<T, DOF, DOF>, nalgebra::SVector<T, DOF>) {
+    let [[q1, q4]] = q.data.0;
+    let [[dq1, dq4]] = qd.data.0;
+    let fma = T::fmuladd;
+    let zero = T::lit(0.0);
+    let ([s_q4, s_q1], [c_q4, c_q1]) = crate::sin_cos_array([q4, q1]);
+    let t0 = p.l1 * p.l1;
+    let t1 = p.m4 * (p.l4 * p.l4);
+    let t2 = t1 + p.i4z - p.i4y;
+    (
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    fma(
+                        c_q4 * c_q4,
+                        t2,
+                        fma(p.m3, t0, fma(p.m1, t0, p.i1)) + p.i3 + p.i4y,
+                    ),
+                    zero,
+                ],
+                [zero, t1 + p.i4x],
+            ]),
+        ),
+        nalgebra::SVector::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    fma(
+                        T::lit(2.0),
+                        s_q4 * c_q4 * dq1 * dq4 * (p.i4y - t1 - p.i4z),
+                        fma(
+                            s_q1 * c_q4 * p.m4 * p.l4,
+                            p.g,
+                            c_q1 * p.l1 * p.g * fma(T::lit(2.0), p.m2, p.m1 + p.m3),
+                        ),
+                    ),
+                    s_q4 * fma(c_q4 * (dq1 * dq1), t2, c_q1 * p.m4 * p.l4 * p.g),
+                ],
+            ]),
+        ),
+    )
+}
 /// The stacked coupling matrix C(q) = ∂u/∂q̇ of all bodies, in body order (Eq. 3 and 7).
 ///
 /// Cost: 0 additions, 13 multiplications, 0 divisions, 2 sin_cos calls (15 operations). Built from the expanded form (21 with the structured form).
@@ -932,7 +981,7 @@ pub fn forward_dynamics<T: crate::Real>(
 /// The operation count of every straight-line function (additions, multiplications, divisions and
 /// sin_cos calls after common-subexpression elimination), as in each function's documentation, and how
 /// many of those operations are sin_cos calls (each gives a sine and a cosine).
-pub const OPERATION_COUNTS: [(&str, usize, usize); 19] = [
+pub const OPERATION_COUNTS: [(&str, usize, usize); 20] = [
     ("mass_matrix", 16, 1),
     ("gravity", 16, 2),
     ("input_matrix", 0, 0),
@@ -941,6 +990,7 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 19] = [
     ("inverse_dynamics", 49, 2),
     ("mass_matrix_bias_gravity", 41, 2),
     ("mass_matrix_and_rhs", 45, 2),
+    ("mass_matrix_and_nonlinear_effects", 44, 2),
     ("coupling_matrix", 15, 2),
     ("kinetic_energy", 23, 1),
     ("potential_energy", 12, 2),

@@ -5051,6 +5051,1292 @@ pub fn mass_matrix_and_rhs<T: crate::Number>(
         ),
     )
 }
+/// M(q) and the nonlinear effects h(q, q̇) + g(q) in one call, with their shared work done once: the outputs of Pinocchio's `crba` and `nonLinearEffects`, for computed-torque control (τ = M v + h + g).
+///
+/// Cost: 929 additions, 1134 multiplications, 0 divisions, 6 sin_cos calls (2069 operations). Built from the recursive form (5976 with the structured form).
+#[inline]
+pub fn mass_matrix_and_nonlinear_effects<T: crate::Number>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+) -> (nalgebra::SMatrix<T, DOF, DOF>, nalgebra::SVector<T, DOF>) {
+    let [[_, panda_joint2, panda_joint3, panda_joint4, panda_joint5, panda_joint6,
+    panda_joint7, panda_finger_joint1, panda_finger_joint2]] = q.data.0;
+    let [[dpanda_joint1, dpanda_joint2, dpanda_joint3, dpanda_joint4, dpanda_joint5,
+    dpanda_joint6, dpanda_joint7, dpanda_finger_joint1, dpanda_finger_joint2]] = qd
+        .data
+        .0;
+    let fma = T::fmuladd;
+    let zero = T::lit(0.0);
+    let [s_panda_joint2, s_panda_joint3, s_panda_joint4, s_panda_joint5, s_panda_joint6,
+    s_panda_joint7, c_panda_joint2, c_panda_joint3, c_panda_joint4, c_panda_joint5,
+    c_panda_joint6, c_panda_joint7, t0, t1, t2, t3, t9, t10, t11, t12, t13, t14, t20,
+    t21, t22, t23, t24, t25, t29, t30, t31, t32, t33, t34, t37, t38, t39, t40, t41, t42,
+    t43, t44, t45, t46, t47, t48, t49, t50, t51, t52, t53, t54, t55, t56, t57, t58, t59,
+    t60, t61, t62, t63, t64, t65, t66, t67, t69, t70, t71, t72, t74, t75, t76, t77, t78,
+    t79, t80, t81, t82, t83, t84, t85, t86, t87, t88, t89, t91, t92, t93, t94, t95, t96,
+    t97, t98, t99, t100, t101, t102, t103, t104, t105, t106, t110, t111, t112, t118,
+    t119, t120, t122, t124, t125, t126] = {
+        let (
+            [s_panda_joint2,
+            s_panda_joint3, s_panda_joint4, s_panda_joint5, s_panda_joint6, s_panda_joint7,
+            ],
+            [c_panda_joint2,
+            c_panda_joint3, c_panda_joint4, c_panda_joint5, c_panda_joint6, c_panda_joint7,
+            ],
+        ) = crate::sin_cos_array([
+            panda_joint2, panda_joint3, panda_joint4, panda_joint5, panda_joint6, panda_joint7,
+        ]);
+        let t0 = dpanda_joint1 * s_panda_joint2;
+        let t1 = dpanda_joint1 * c_panda_joint2;
+        let t2 = dpanda_joint2 * t1;
+        let t3 = dpanda_joint2 * t0;
+        let t4 = s_panda_joint2 * p.g;
+        let t5 = c_panda_joint2 * p.g;
+        let t6 = fma(T::lit(0.02872), dpanda_joint2, (-T::lit(0.003495)) * t1);
+        let t7 = fma(T::lit(0.003495), t0, (-T::lit(0.003141)) * dpanda_joint2);
+        let t8 = fma(-T::lit(0.003141), t1, T::lit(0.02872) * t0);
+        let t9 = fma(
+            dpanda_joint2, p.ixz_panda_link2,
+            -fma(p.ixy_panda_link2, t1, p.ixx_panda_link2 * t0),
+        );
+        let t10 = fma(
+            dpanda_joint2, p.iyz_panda_link2,
+            -fma(p.iyy_panda_link2, t1, p.ixy_panda_link2 * t0),
+        );
+        let t11 = fma(
+            dpanda_joint2, p.izz_panda_link2,
+            -fma(p.iyz_panda_link2, t1, p.ixz_panda_link2 * t0),
+        );
+        let t12 = fma(-c_panda_joint3, t0, dpanda_joint2 * s_panda_joint3);
+        let t13 = fma(dpanda_joint2, c_panda_joint3, s_panda_joint3 * t0);
+        let t14 = dpanda_joint3 + t1;
+        let t15 = T::lit(0.316) * t2;
+        let t16 = fma(
+            T::lit(0.316),
+            t0 * t0,
+            T::lit(0.316) * (dpanda_joint2 * dpanda_joint2),
+        ) - t5;
+        let t17 = fma(-T::lit(0.039252), t14, (-T::lit(0.066502)) * t13);
+        let t18 = fma(T::lit(0.066502), t12, T::lit(0.027518) * t14);
+        let t19 = fma(-T::lit(0.027518), t13, T::lit(0.039252) * t12);
+        let t20 = fma(
+            p.ixz_panda_link3, t14,
+            fma(p.ixy_panda_link3, t13, p.ixx_panda_link3 * t12),
+        );
+        let t21 = fma(
+            p.iyz_panda_link3, t14,
+            fma(p.iyy_panda_link3, t13, p.ixy_panda_link3 * t12),
+        );
+        let t22 = fma(
+            p.izz_panda_link3, t14,
+            fma(p.iyz_panda_link3, t13, p.ixz_panda_link3 * t12),
+        );
+        let t23 = fma(s_panda_joint4, t14, c_panda_joint4 * t12);
+        let t24 = fma(-s_panda_joint4, t12, c_panda_joint4 * t14);
+        let t25 = dpanda_joint4 - t13;
+        let t26 = fma(-T::lit(0.104419), t25, T::lit(0.027454) * t24);
+        let t27 = fma(-T::lit(0.027454), t23, (-T::lit(0.05317)) * t25);
+        let t28 = fma(T::lit(0.05317), t24, T::lit(0.104419) * t23);
+        let t29 = fma(
+            p.ixz_panda_link4, t25,
+            fma(p.ixy_panda_link4, t24, p.ixx_panda_link4 * t23),
+        );
+        let t30 = fma(
+            p.iyz_panda_link4, t25,
+            fma(p.iyy_panda_link4, t24, p.ixy_panda_link4 * t23),
+        );
+        let t31 = fma(
+            p.izz_panda_link4, t25,
+            fma(p.iyz_panda_link4, t24, p.ixz_panda_link4 * t23),
+        );
+        let t32 = fma(-s_panda_joint5, t25, c_panda_joint5 * t23);
+        let t33 = fma(c_panda_joint5, t25, s_panda_joint5 * t23);
+        let t34 = dpanda_joint5 + t24;
+        let t35 = fma(T::lit(0.0825), t24, T::lit(0.384) * t23);
+        let t36 = t25 * t25;
+        let t37 = fma(-T::lit(0.041065), t34, T::lit(0.038437) * t33);
+        let t38 = fma(T::lit(0.038437), t32, (-T::lit(0.011953)) * t34);
+        let t39 = fma(-T::lit(0.011953), t33, T::lit(0.041065) * t32);
+        let t40 = fma(
+            p.ixz_panda_link5, t34,
+            fma(-p.ixy_panda_link5, t33, p.ixx_panda_link5 * t32),
+        );
+        let t41 = fma(
+            p.iyz_panda_link5, t34,
+            fma(-p.iyy_panda_link5, t33, p.ixy_panda_link5 * t32),
+        );
+        let t42 = fma(
+            p.izz_panda_link5, t34,
+            fma(-p.iyz_panda_link5, t33, p.ixz_panda_link5 * t32),
+        );
+        let t43 = fma(s_panda_joint6, t34, c_panda_joint6 * t32);
+        let t44 = fma(-s_panda_joint6, t32, c_panda_joint6 * t34);
+        let t45 = dpanda_joint6 + t33;
+        let t46 = fma(T::lit(0.014117), t45, (-T::lit(0.010517)) * t44);
+        let t47 = fma(T::lit(0.010517), t43, T::lit(0.060149) * t45);
+        let t48 = fma(-T::lit(0.060149), t44, (-T::lit(0.014117)) * t43);
+        let t49 = fma(
+            p.ixz_panda_link6, t45,
+            fma(p.ixy_panda_link6, t44, p.ixx_panda_link6 * t43),
+        );
+        let t50 = fma(
+            p.iyz_panda_link6, t45,
+            fma(p.iyy_panda_link6, t44, p.ixy_panda_link6 * t43),
+        );
+        let t51 = fma(
+            p.izz_panda_link6, t45,
+            fma(p.iyz_panda_link6, t44, p.ixz_panda_link6 * t43),
+        );
+        let t52 = fma(s_panda_joint7, t45, c_panda_joint7 * t43);
+        let t53 = fma(-s_panda_joint7, t43, c_panda_joint7 * t45);
+        let t54 = dpanda_joint7 - t44;
+        let t55 = fma(T::lit(0.004252), t54, T::lit(0.061597) * t53);
+        let t56 = fma(-T::lit(0.061597), t52, T::lit(0.010517) * t54);
+        let t57 = fma(-T::lit(0.010517), t53, (-T::lit(0.004252)) * t52);
+        let t58 = fma(
+            p.ixz_panda_link7, t54,
+            fma(p.ixy_panda_link7, t53, p.ixx_panda_link7 * t52),
+        );
+        let t59 = fma(
+            p.iyz_panda_link7, t54,
+            fma(p.iyy_panda_link7, t53, p.ixy_panda_link7 * t52),
+        );
+        let t60 = fma(
+            p.izz_panda_link7, t54,
+            fma(p.iyz_panda_link7, t53, p.ixz_panda_link7 * t52),
+        );
+        let t61 = fma(
+            -T::lit(0.7071067811865476),
+            t53,
+            T::lit(0.7071067811865476) * t52,
+        );
+        let t62 = fma(
+            -(-T::lit(0.7071067811865476)),
+            t52,
+            T::lit(0.7071067811865476) * t53,
+        );
+        let t63 = t54 * t61;
+        let t64 = t61 * t61;
+        let t65 = fma(
+            p.ixz_panda_hand, t54,
+            fma(p.ixy_panda_hand, t62, p.ixx_panda_hand * t61),
+        );
+        let t66 = fma(
+            p.iyz_panda_hand, t54,
+            fma(p.iyy_panda_hand, t62, p.ixy_panda_hand * t61),
+        );
+        let t67 = fma(
+            p.izz_panda_hand, t54,
+            fma(p.iyz_panda_hand, t62, p.ixz_panda_hand * t61),
+        );
+        let t68 = T::lit(0.0584) * t62;
+        let t69 = fma(-panda_finger_joint1, t54, t68);
+        let t70 = panda_finger_joint1 * t61;
+        let t71 = T::lit(0.0584) * t63;
+        let t72 = (-T::lit(0.0584)) * t64;
+        let t73 = T::lit(0.025) * t62;
+        let t74 = fma(-T::lit(0.01), t54, t73);
+        let t75 = t61 * t62;
+        let t76 = T::lit(0.025) * t63;
+        let t77 = (-T::lit(0.025)) * t64;
+        let t78 = fma(
+            p.ixz_panda_leftfinger, t54,
+            fma(p.ixy_panda_leftfinger, t62, p.ixx_panda_leftfinger * t61),
+        );
+        let t79 = fma(
+            p.iyz_panda_leftfinger, t54,
+            fma(p.iyy_panda_leftfinger, t62, p.ixy_panda_leftfinger * t61),
+        );
+        let t80 = fma(
+            p.izz_panda_leftfinger, t54,
+            fma(p.iyz_panda_leftfinger, t62, p.ixz_panda_leftfinger * t61),
+        );
+        let t81 = fma(panda_finger_joint2, t54, t68);
+        let t82 = panda_finger_joint2 * t61;
+        let t83 = fma(T::lit(0.01), t54, t73);
+        let t84 = fma(
+            p.ixz_panda_rightfinger, t54,
+            fma(p.ixy_panda_rightfinger, t62, p.ixx_panda_rightfinger * t61),
+        );
+        let t85 = fma(
+            p.iyz_panda_rightfinger, t54,
+            fma(p.iyy_panda_rightfinger, t62, p.ixy_panda_rightfinger * t61),
+        );
+        let t86 = fma(
+            p.izz_panda_rightfinger, t54,
+            fma(p.iyz_panda_rightfinger, t62, p.ixz_panda_rightfinger * t61),
+        );
+        let t87 = p.m_panda_link2
+            * (fma(-t0, t7, t1 * t6) + fma(T::lit(0.003141), t3, T::lit(0.02872) * t2));
+        let t88 = fma(-c_panda_joint3, t2, dpanda_joint3 * t13);
+        let t89 = fma(-dpanda_joint3, t12, s_panda_joint3 * t2);
+        let t90 = t15 + t15;
+        let t91 = fma(
+            dpanda_joint4, t24,
+            fma(-s_panda_joint4, t3, c_panda_joint4 * t88),
+        );
+        let t92 = fma(dpanda_joint4, t23, fma(c_panda_joint4, t3, s_panda_joint4 * t88));
+        let t93 = fma(
+            -dpanda_joint5, t33,
+            fma(s_panda_joint5, t89, c_panda_joint5 * t91),
+        );
+        let t94 = fma(
+            -dpanda_joint5, t32,
+            fma(-s_panda_joint5, t91, c_panda_joint5 * t89),
+        );
+        let t95 = fma(
+            dpanda_joint6, t44,
+            fma(-s_panda_joint6, t92, c_panda_joint6 * t93),
+        );
+        let t96 = fma(
+            dpanda_joint6, t43,
+            fma(c_panda_joint6, t92, s_panda_joint6 * t93),
+        );
+        let t97 = T::lit(0.010517) * t96;
+        let t98 = fma(
+            dpanda_joint7, t53,
+            fma(-s_panda_joint7, t94, c_panda_joint7 * t95),
+        );
+        let t99 = fma(
+            dpanda_joint7, t52,
+            fma(c_panda_joint7, t94, s_panda_joint7 * t95),
+        );
+        let t100 = fma(
+            -(-T::lit(0.7071067811865476)),
+            t99,
+            T::lit(0.7071067811865476) * t98,
+        );
+        let t101 = fma(
+            T::lit(0.7071067811865476),
+            t99,
+            (-T::lit(0.7071067811865476)) * t98,
+        );
+        let t102 = (-T::lit(0.0584)) * t101;
+        let t103 = (-T::lit(0.025)) * t101;
+        let t104 = (-T::lit(0.025)) * t100;
+        let t105 = p.m_panda_link2
+            * (fma(T::lit(0.003495), t3, -t4) - fma(dpanda_joint2, t7, t1 * t8));
+        let t106 = p.m_panda_link2
+            * (fma(t0, t8, dpanda_joint2 * t6) + fma(T::lit(0.003495), t2, -t5));
+        let t107 = fma(-T::lit(0.316), t0 * t1, -t4);
+        let t108 = fma(c_panda_joint3, t107, s_panda_joint3 * t90);
+        let t109 = fma(-s_panda_joint3, t107, c_panda_joint3 * t90);
+        let t110 = p.m_panda_link3
+            * (fma(-t14, t18, t13 * t19)
+                + (fma(T::lit(0.039252), t3, (-T::lit(0.066502)) * t89) + t108));
+        let t111 = p.m_panda_link3
+            * (fma(-t12, t19, t14 * t17)
+                + (fma(T::lit(0.066502), t88, (-T::lit(0.027518)) * t3) + t109));
+        let t112 = p.m_panda_link3
+            * (fma(-t13, t17, t12 * t18)
+                + (fma(-T::lit(0.027518), t89, T::lit(0.039252) * t88) - t16));
+        let t113 = fma(-T::lit(0.0825), t14 * t14, (-T::lit(0.0825)) * (t13 * t13))
+            + t108;
+        let t114 = fma(T::lit(0.0825), t12 * t13, fma(-T::lit(0.0825), t3, t109));
+        let t115 = fma(T::lit(0.0825), t12 * t14, fma(-T::lit(0.0825), t89, -t16));
+        let t116 = fma(s_panda_joint4, t115, c_panda_joint4 * t113);
+        let t117 = fma(-s_panda_joint4, t113, c_panda_joint4 * t115);
+        let t118 = p.m_panda_link4
+            * (fma(-t25, t27, t24 * t28)
+                + (fma(T::lit(0.104419), t89, (-T::lit(0.027454)) * t92) + t116));
+        let t119 = p.m_panda_link4
+            * (fma(-t23, t28, t25 * t26)
+                + (fma(-T::lit(0.027454), t91, T::lit(0.05317) * t89) + t117));
+        let t120 = p.m_panda_link4
+            * (fma(-t24, t26, t23 * t27)
+                + (fma(-T::lit(0.05317), t92, T::lit(0.104419) * t91) - t114));
+        let t121 = fma(T::lit(0.0825), t36, t24 * t35) + fma(T::lit(0.384), t89, t116);
+        let t122 = fma(-t23, t35, (-T::lit(0.384)) * t36)
+            + fma(T::lit(0.0825), t89, t117);
+        let t123 = fma(T::lit(0.384), t24 * t25, (-T::lit(0.0825)) * (t23 * t25))
+            + (fma(-T::lit(0.0825), t92, T::lit(0.384) * t91) - t114);
+        let t124 = fma(-s_panda_joint5, t123, c_panda_joint5 * t121);
+        let t125 = fma(c_panda_joint5, t123, s_panda_joint5 * t121);
+        let t126 = p.m_panda_link5
+            * (fma(T::lit(0.041065), t92, (-T::lit(0.038437)) * t94) + t124
+                - fma(t34, t38, t33 * t39));
+        [
+            s_panda_joint2, s_panda_joint3, s_panda_joint4, s_panda_joint5, s_panda_joint6,
+            s_panda_joint7, c_panda_joint2, c_panda_joint3, c_panda_joint4, c_panda_joint5,
+            c_panda_joint6, c_panda_joint7, t0, t1, t2, t3, t9, t10, t11, t12, t13, t14, t20, t21,
+            t22, t23, t24, t25, t29, t30, t31, t32, t33, t34, t37, t38, t39, t40, t41, t42, t43,
+            t44, t45, t46, t47, t48, t49, t50, t51, t52, t53, t54, t55, t56, t57, t58, t59, t60,
+            t61, t62, t63, t64, t65, t66, t67, t69, t70, t71, t72, t74, t75, t76, t77, t78, t79,
+            t80, t81, t82, t83, t84, t85, t86, t87, t88, t89, t91, t92, t93, t94, t95, t96, t97,
+            t98, t99, t100, t101, t102, t103, t104, t105, t106, t110, t111, t112, t118, t119, t120,
+            t122, t124, t125, t126,
+        ]
+    };
+    let [t151, t154, t167, t173, t179, t187, t188, t189, t190, t191, t192, t200, t224,
+    t233, t234, t235, t242, t243, t247, t248, t249, t250, t251, t252, t253, t254] = {
+        let t127 = p.m_panda_link5
+            * (fma(-t32, t39, t34 * t37)
+                + (fma(T::lit(0.038437), t93, T::lit(0.011953) * t92) - t125));
+        let t128 = p.m_panda_link5
+            * (fma(t33, t37, t32 * t38)
+                + (fma(T::lit(0.011953), t94, T::lit(0.041065) * t93) + t122));
+        let t129 = fma(s_panda_joint6, t122, c_panda_joint6 * t124);
+        let t130 = fma(-s_panda_joint6, t124, c_panda_joint6 * t122);
+        let t131 = p.m_panda_link6
+            * (fma(-t45, t47, t44 * t48) + (fma(-T::lit(0.014117), t94, t97) + t129));
+        let t132 = p.m_panda_link6
+            * (fma(-t43, t48, t45 * t46)
+                + (fma(T::lit(0.010517), t95, (-T::lit(0.060149)) * t94) + t130));
+        let t133 = p.m_panda_link6
+            * (fma(-t44, t46, t43 * t47)
+                + (fma(T::lit(0.060149), t96, (-T::lit(0.014117)) * t95) + t125));
+        let t134 = fma(-T::lit(0.088), t45 * t45, (-T::lit(0.088)) * (t44 * t44)) + t129;
+        let t135 = fma(T::lit(0.088), t43 * t44, fma(-T::lit(0.088), t94, t130));
+        let t136 = fma(T::lit(0.088), t43 * t45, fma(T::lit(0.088), t96, t125));
+        let t137 = fma(s_panda_joint7, t136, c_panda_joint7 * t134);
+        let t138 = fma(-s_panda_joint7, t134, c_panda_joint7 * t136);
+        let t139 = p.m_panda_link7
+            * (fma(-t54, t56, t53 * t57)
+                + (fma(T::lit(0.004252), t96, (-T::lit(0.061597)) * t99) + t137));
+        let t140 = p.m_panda_link7
+            * (fma(-t52, t57, t54 * t55) + (fma(-T::lit(0.061597), t98, t97) + t138));
+        let t141 = p.m_panda_link7
+            * (fma(-t53, t55, t52 * t56)
+                + (fma(T::lit(0.010517), t99, (-T::lit(0.004252)) * t98) - t135));
+        let t142 = fma(T::lit(0.107), t52 * t54, fma(-T::lit(0.107), t99, t137));
+        let t143 = fma(T::lit(0.107), t53 * t54, fma(-T::lit(0.107), t98, t138));
+        let t144 = fma(-T::lit(0.107), t53 * t53, (-T::lit(0.107)) * (t52 * t52)) - t135;
+        let t145 = fma(
+            -T::lit(0.7071067811865476),
+            t143,
+            T::lit(0.7071067811865476) * t142,
+        );
+        let t146 = fma(
+            -(-T::lit(0.7071067811865476)),
+            t142,
+            T::lit(0.7071067811865476) * t143,
+        );
+        let t147 = p.m_panda_hand
+            * fma(T::lit(0.04), t63, fma(-T::lit(0.04), t101, t145));
+        let t148 = p.m_panda_hand
+            * fma(T::lit(0.04), t54 * t62, fma(-T::lit(0.04), t100, t146));
+        let t149 = fma(-T::lit(0.0584), t100, t146);
+        let t150 = p.m_panda_leftfinger
+            * (fma(T::lit(0.01), t75, t76)
+                + (fma(-T::lit(0.01), t96, t103)
+                    + fma(
+                        -T::lit(2.0),
+                        dpanda_finger_joint1 * t54,
+                        fma(t62, t70, t71)
+                            + (fma(-panda_finger_joint1, t96, t102) + t145),
+                    )));
+        let t151 = p.m_panda_leftfinger
+            * (fma(-T::lit(0.01), t64, t54 * t74)
+                + (t104 + (fma(-t61, t70, t54 * t69) + t149)));
+        let t152 = p.m_panda_leftfinger
+            * (fma(-t62, t74, t77)
+                + fma(
+                    T::lit(0.01), t100,
+                    fma(
+                        T::lit(2.0),
+                        dpanda_finger_joint1 * t61,
+                        fma(-t62, t69, t72) + fma(panda_finger_joint1, t100, t144),
+                    ),
+                ));
+        let t153 = p.m_panda_rightfinger
+            * (fma(-T::lit(0.01), t75, t76)
+                + (fma(T::lit(0.01), t96, t103)
+                    + fma(
+                        T::lit(2.0),
+                        dpanda_finger_joint2 * t54,
+                        fma(-t62, t82, t71)
+                            + (fma(panda_finger_joint2, t96, t102) + t145),
+                    )));
+        let t154 = p.m_panda_rightfinger
+            * (fma(t54, t83, T::lit(0.01) * t64)
+                + (t104 + (fma(t61, t82, t54 * t81) + t149)));
+        let t155 = p.m_panda_rightfinger
+            * (fma(-t62, t83, t77)
+                + fma(
+                    -T::lit(0.01), t100,
+                    fma(
+                        -T::lit(2.0),
+                        dpanda_finger_joint2 * t61,
+                        fma(-t62, t81, t72) + fma(-panda_finger_joint2, t100, t144),
+                    ),
+                ));
+        let t156 = t150 + (t147 + t153);
+        let t157 = t151 + (t148 + t154);
+        let t158 = fma(
+            -T::lit(0.04), t148,
+            fma(-t54, t66, t62 * t67)
+                + fma(
+                    p.ixz_panda_hand, t96,
+                    fma(-p.ixy_panda_hand, t101, p.ixx_panda_hand * t100),
+                ),
+        )
+            + (fma(-t54, t85, t62 * t86)
+                + fma(
+                    p.ixz_panda_rightfinger, t96,
+                    fma(-p.ixy_panda_rightfinger, t101, p.ixx_panda_rightfinger * t100),
+                ) + fma(-T::lit(0.025), t154, (-T::lit(0.01)) * t155)
+                + fma(-panda_finger_joint2, t155, (-T::lit(0.0584)) * t154))
+            + (fma(-t54, t79, t62 * t80)
+                + fma(
+                    p.ixz_panda_leftfinger, t96,
+                    fma(-p.ixy_panda_leftfinger, t101, p.ixx_panda_leftfinger * t100),
+                ) + fma(-T::lit(0.025), t151, T::lit(0.01) * t152)
+                + fma(-T::lit(0.0584), t151, panda_finger_joint1 * t152));
+        let t159 = fma(
+            T::lit(0.04), t147,
+            fma(-t61, t67, t54 * t65)
+                + fma(
+                    p.iyz_panda_hand, t96,
+                    fma(-p.iyy_panda_hand, t101, p.ixy_panda_hand * t100),
+                ),
+        )
+            + fma(
+                T::lit(0.0584), t153,
+                fma(
+                    T::lit(0.025), t153,
+                    fma(-t61, t86, t54 * t84)
+                        + fma(
+                            p.iyz_panda_rightfinger, t96,
+                            fma(
+                                -p.iyy_panda_rightfinger,
+                                t101,
+                                p.ixy_panda_rightfinger * t100,
+                            ),
+                        ),
+                ),
+            )
+            + fma(
+                T::lit(0.0584), t150,
+                fma(
+                    T::lit(0.025), t150,
+                    fma(-t61, t80, t54 * t78)
+                        + fma(
+                            p.iyz_panda_leftfinger, t96,
+                            fma(
+                                -p.iyy_panda_leftfinger, t101,
+                                p.ixy_panda_leftfinger * t100,
+                            ),
+                        ),
+                ),
+            );
+        let t160 = fma(
+            -(-T::lit(0.7071067811865476)),
+            t157,
+            T::lit(0.7071067811865476) * t156,
+        );
+        let t161 = fma(
+            T::lit(0.7071067811865476),
+            t157,
+            (-T::lit(0.7071067811865476)) * t156,
+        );
+        let t162 = t139 + t160;
+        let t163 = t140 + t161;
+        let t164 = t141
+            + (t152
+                + fma(
+                    p.m_panda_hand,
+                    fma(-T::lit(0.04), t62 * t62, (-T::lit(0.04)) * t64) + t144,
+                    t155,
+                ));
+        let t165 = fma(-t54, t59, t53 * t60)
+            + fma(
+                p.ixz_panda_link7, t96,
+                fma(-p.ixy_panda_link7, t99, p.ixx_panda_link7 * t98),
+            ) + fma(-T::lit(0.061597), t140, (-T::lit(0.004252)) * t141)
+            + fma(
+                -T::lit(0.107), t161,
+                fma(
+                    -(-T::lit(0.7071067811865476)),
+                    t159,
+                    T::lit(0.7071067811865476) * t158,
+                ),
+            );
+        let t166 = fma(-t52, t60, t54 * t58)
+            + fma(
+                p.iyz_panda_link7, t96,
+                fma(-p.iyy_panda_link7, t99, p.ixy_panda_link7 * t98),
+            ) + fma(-T::lit(0.010517), t141, T::lit(0.061597) * t139)
+            + fma(
+                T::lit(0.107), t160,
+                fma(
+                    T::lit(0.7071067811865476),
+                    t159,
+                    (-T::lit(0.7071067811865476)) * t158,
+                ),
+            );
+        let t167 = fma(-t53, t58, t52 * t59)
+            + fma(
+                p.izz_panda_link7, t96,
+                fma(-p.iyz_panda_link7, t99, p.ixz_panda_link7 * t98),
+            ) + fma(T::lit(0.004252), t139, T::lit(0.010517) * t140)
+            + (fma(-t62, t65, t61 * t66)
+                + fma(
+                    p.izz_panda_hand, t96,
+                    fma(-p.iyz_panda_hand, t101, p.ixz_panda_hand * t100),
+                )
+                + fma(
+                    panda_finger_joint2, t153,
+                    fma(
+                        T::lit(0.01), t153,
+                        fma(-t62, t84, t61 * t85)
+                            + fma(
+                                p.izz_panda_rightfinger, t96,
+                                fma(
+                                    -p.iyz_panda_rightfinger,
+                                    t101,
+                                    p.ixz_panda_rightfinger * t100,
+                                ),
+                            ),
+                    ),
+                )
+                + fma(
+                    -panda_finger_joint1, t150,
+                    fma(
+                        -T::lit(0.01), t150,
+                        fma(-t62, t78, t61 * t79)
+                            + fma(
+                                p.izz_panda_leftfinger, t96,
+                                fma(
+                                    -p.iyz_panda_leftfinger, t101,
+                                    p.ixz_panda_leftfinger * t100,
+                                ),
+                            ),
+                    ),
+                ));
+        let t168 = fma(c_panda_joint7, t163, s_panda_joint7 * t162);
+        let t169 = t131 + fma(-s_panda_joint7, t163, c_panda_joint7 * t162);
+        let t170 = t132 - t164;
+        let t171 = fma(-t45, t50, t44 * t51)
+            + fma(
+                -p.ixz_panda_link6, t94,
+                fma(-p.ixy_panda_link6, t96, p.ixx_panda_link6 * t95),
+            ) + fma(T::lit(0.010517), t132, (-T::lit(0.014117)) * t133)
+            + fma(-s_panda_joint7, t166, c_panda_joint7 * t165);
+        let t172 = fma(-t43, t51, t45 * t49)
+            + fma(
+                -p.iyz_panda_link6, t94,
+                fma(-p.iyy_panda_link6, t96, p.ixy_panda_link6 * t95),
+            ) + fma(-T::lit(0.060149), t133, (-T::lit(0.010517)) * t131)
+            + fma(-T::lit(0.088), t168, -t167);
+        let t173 = fma(-t44, t49, t43 * t50)
+            + fma(
+                -p.izz_panda_link6, t94,
+                fma(-p.iyz_panda_link6, t96, p.ixz_panda_link6 * t95),
+            ) + fma(T::lit(0.014117), t131, T::lit(0.060149) * t132)
+            + fma(
+                -T::lit(0.088), t164,
+                fma(c_panda_joint7, t166, s_panda_joint7 * t165),
+            );
+        let t174 = t126 + fma(-s_panda_joint6, t170, c_panda_joint6 * t169);
+        let t175 = t127 - (t133 + t168);
+        let t176 = t128 + fma(c_panda_joint6, t170, s_panda_joint6 * t169);
+        let t177 = fma(
+            -p.ixz_panda_link5, t92,
+            fma(p.ixy_panda_link5, t94, p.ixx_panda_link5 * t93),
+        ) - fma(t34, t41, t33 * t42)
+            + fma(T::lit(0.038437), t127, T::lit(0.041065) * t128)
+            + fma(-s_panda_joint6, t172, c_panda_joint6 * t171);
+        let t178 = fma(-t32, t42, t34 * t40)
+            + fma(
+                -p.iyz_panda_link5, t92,
+                fma(p.iyy_panda_link5, t94, p.ixy_panda_link5 * t93),
+            ) + fma(T::lit(0.011953), t128, (-T::lit(0.038437)) * t126) - t173;
+        let t179 = fma(t33, t40, t32 * t41)
+            + fma(
+                -p.izz_panda_link5, t92,
+                fma(p.iyz_panda_link5, t94, p.ixz_panda_link5 * t93),
+            ) + fma(-T::lit(0.041065), t126, (-T::lit(0.011953)) * t127)
+            + fma(c_panda_joint6, t172, s_panda_joint6 * t171);
+        let t180 = fma(-s_panda_joint5, t175, c_panda_joint5 * t174);
+        let t181 = fma(c_panda_joint5, t175, s_panda_joint5 * t174);
+        let t182 = t118 + t180;
+        let t183 = t119 + t176;
+        let t184 = t120 - t181;
+        let t185 = fma(-t25, t30, t24 * t31)
+            + fma(
+                -p.ixz_panda_link4, t89,
+                fma(-p.ixy_panda_link4, t92, p.ixx_panda_link4 * t91),
+            ) + fma(-T::lit(0.027454), t119, T::lit(0.104419) * t120)
+            + fma(
+                -T::lit(0.384), t181,
+                fma(-s_panda_joint5, t178, c_panda_joint5 * t177),
+            );
+        let t186 = fma(-t23, t31, t25 * t29)
+            + fma(
+                -p.iyz_panda_link4, t89,
+                fma(-p.iyy_panda_link4, t92, p.ixy_panda_link4 * t91),
+            ) + fma(T::lit(0.05317), t120, T::lit(0.027454) * t118)
+            + fma(-T::lit(0.0825), t181, t179);
+        let t187 = fma(-t24, t29, t23 * t30)
+            + fma(
+                -p.izz_panda_link4, t89,
+                fma(-p.iyz_panda_link4, t92, p.ixz_panda_link4 * t91),
+            ) + fma(-T::lit(0.104419), t118, (-T::lit(0.05317)) * t119)
+            + (fma(-T::lit(0.384), t180, (-T::lit(0.0825)) * t176)
+                - fma(c_panda_joint5, t178, s_panda_joint5 * t177));
+        let t188 = t110 + fma(-s_panda_joint4, t183, c_panda_joint4 * t182);
+        let t189 = t111 - t184;
+        let t190 = fma(-t14, t21, t13 * t22)
+            + fma(
+                -p.ixz_panda_link3, t3,
+                fma(p.ixy_panda_link3, t89, p.ixx_panda_link3 * t88),
+            ) + fma(T::lit(0.066502), t111, T::lit(0.039252) * t112)
+            + fma(-s_panda_joint4, t186, c_panda_joint4 * t185);
+        let t191 = fma(-t12, t22, t14 * t20)
+            + fma(
+                -p.iyz_panda_link3, t3,
+                fma(p.iyy_panda_link3, t89, p.ixy_panda_link3 * t88),
+            ) + fma(-T::lit(0.027518), t112, (-T::lit(0.066502)) * t110)
+            + fma(
+                -T::lit(0.0825),
+                fma(c_panda_joint4, t183, s_panda_joint4 * t182),
+                -t187,
+            );
+        let t192 = fma(-t13, t20, t12 * t21)
+            + fma(
+                -p.izz_panda_link3, t3,
+                fma(p.iyz_panda_link3, t89, p.ixz_panda_link3 * t88),
+            ) + fma(-T::lit(0.039252), t110, T::lit(0.027518) * t111)
+            + fma(
+                -T::lit(0.0825), t184,
+                fma(c_panda_joint4, t186, s_panda_joint4 * t185),
+            );
+        let t193 = T::lit(0.0016) * p.m_panda_hand;
+        let t194 = panda_finger_joint2 * p.m_panda_rightfinger;
+        let t195 = T::lit(0.01) * t194;
+        let t196 = T::lit(0.00146) * p.m_panda_rightfinger;
+        let t197 = panda_finger_joint2 * panda_finger_joint2;
+        let t198 = t197 + T::lit(0.00341056);
+        let t199 = T::lit(2.0) * (t195 + t196);
+        let t200 = fma(
+            T::lit(0.0584), p.m_panda_rightfinger,
+            T::lit(0.025) * p.m_panda_rightfinger,
+        );
+        let t201 = panda_finger_joint1 * p.m_panda_leftfinger;
+        let t202 = T::lit(0.01) * t201;
+        let t203 = T::lit(0.00146) * p.m_panda_leftfinger;
+        let t204 = panda_finger_joint1 * panda_finger_joint1;
+        let t205 = T::lit(0.00341056) + t204;
+        let t206 = T::lit(2.0) * (t202 + t203);
+        let t207 = p.m_panda_leftfinger + (p.m_panda_hand + p.m_panda_rightfinger);
+        let t208 = fma(-T::lit(0.01), p.m_panda_rightfinger, -t194)
+            + fma(T::lit(0.01), p.m_panda_leftfinger, t201);
+        let t209 = fma(T::lit(0.04), p.m_panda_hand, t200)
+            + fma(
+                T::lit(0.0584), p.m_panda_leftfinger,
+                T::lit(0.025) * p.m_panda_leftfinger,
+            );
+        let t210 = p.ixx_panda_hand + t193
+            + fma(
+                p.m_panda_rightfinger, t198,
+                fma(T::lit(0.000725), p.m_panda_rightfinger, p.ixx_panda_rightfinger)
+                    + t199,
+            )
+            + fma(
+                p.m_panda_leftfinger, t205,
+                fma(T::lit(0.000725), p.m_panda_leftfinger, p.ixx_panda_leftfinger)
+                    + t206,
+            );
+        let t211 = p.ixy_panda_leftfinger + (p.ixy_panda_hand + p.ixy_panda_rightfinger);
+        let t212 = p.ixz_panda_leftfinger + (p.ixz_panda_hand + p.ixz_panda_rightfinger);
+        let t213 = p.iyy_panda_hand + t193
+            + fma(
+                p.m_panda_rightfinger,
+                t198 - t197,
+                t199
+                    + (fma(
+                        T::lit(0.000625), p.m_panda_rightfinger, p.iyy_panda_rightfinger,
+                    ) - (t195 + t195)),
+            )
+            + fma(
+                p.m_panda_leftfinger,
+                t205 - t204,
+                t206
+                    + (fma(
+                        T::lit(0.000625), p.m_panda_leftfinger, p.iyy_panda_leftfinger,
+                    ) - (t202 + t202)),
+            );
+        let t214 = p.iyz_panda_hand
+            + fma(
+                T::lit(0.0584), t194,
+                fma(T::lit(0.00025), p.m_panda_rightfinger, p.iyz_panda_rightfinger)
+                    - fma(
+                        -T::lit(0.000584), p.m_panda_rightfinger,
+                        (-T::lit(0.025)) * t194,
+                    ),
+            )
+            + fma(
+                -T::lit(0.0584), t201,
+                fma(-T::lit(0.00025), p.m_panda_leftfinger, p.iyz_panda_leftfinger)
+                    - fma(T::lit(0.000584), p.m_panda_leftfinger, T::lit(0.025) * t201),
+            );
+        let t215 = (-T::lit(0.7071067811865476)) * t208;
+        let t216 = T::lit(0.7071067811865476) * t208;
+        let t217 = (-T::lit(0.7071067811865476)) * t211;
+        let t218 = T::lit(0.7071067811865476) * t211;
+        let t219 = fma(-T::lit(0.7071067811865476), t210, t218);
+        let t220 = fma(T::lit(0.7071067811865476), t213, t217);
+        let t221 = T::lit(0.107) * t209;
+        let t222 = T::lit(0.214) * t209;
+        let t223 = T::lit(0.011449) * t207;
+        let t224 = p.m_panda_link7 + t207;
+        let t225 = fma(T::lit(0.010517), p.m_panda_link7, -t215);
+        let t226 = fma(-T::lit(0.004252), p.m_panda_link7, t216);
+        let t227 = fma(
+            T::lit(0.061597), p.m_panda_link7,
+            fma(T::lit(0.107), t207, t209),
+        );
+        let t228 = fma(T::lit(0.003812269913), p.m_panda_link7, p.ixx_panda_link7)
+            + (fma(
+                -(-T::lit(0.7071067811865476)),
+                fma(-(-T::lit(0.7071067811865476)), t213, t218),
+                T::lit(0.7071067811865476) * fma(T::lit(0.7071067811865476), t210, -t217),
+            ) + t222 + t223);
+        let t229 = fma(T::lit(0.000044718284), p.m_panda_link7, p.ixy_panda_link7)
+            + fma(
+                -(-T::lit(0.7071067811865476)),
+                t220,
+                T::lit(0.7071067811865476) * t219,
+            );
+        let t230 = fma(-T::lit(0.000647815649), p.m_panda_link7, p.ixz_panda_link7)
+            + fma(
+                T::lit(0.107), t215,
+                fma(
+                    -(-T::lit(0.7071067811865476)),
+                    t214,
+                    T::lit(0.7071067811865476) * t212,
+                ),
+            );
+        let t231 = fma(T::lit(0.003904797698), p.m_panda_link7, p.iyy_panda_link7)
+            + (t223
+                + (fma(
+                    T::lit(0.7071067811865476),
+                    t220,
+                    (-T::lit(0.7071067811865476)) * t219,
+                ) + t222));
+        let t232 = fma(T::lit(0.000261910444), p.m_panda_link7, p.iyz_panda_link7)
+            + fma(
+                -T::lit(0.107), t216,
+                fma(
+                    T::lit(0.7071067811865476),
+                    t214,
+                    (-T::lit(0.7071067811865476)) * t212,
+                ),
+            );
+        let t233 = fma(T::lit(0.000128686793), p.m_panda_link7, p.izz_panda_link7)
+            + (t222
+                + (p.izz_panda_hand
+                    + fma(
+                        p.m_panda_rightfinger,
+                        t198 + (-T::lit(0.00341056)),
+                        t199
+                            + (fma(
+                                T::lit(0.0001), p.m_panda_rightfinger, p.izz_panda_rightfinger,
+                            ) - (t196 + t196)),
+                    )
+                    + fma(
+                        p.m_panda_leftfinger,
+                        -T::lit(0.00341056) + t205,
+                        t206
+                            + (fma(
+                                T::lit(0.0001), p.m_panda_leftfinger, p.izz_panda_leftfinger,
+                            ) - (t203 + t203)),
+                    ) - (t221 + t221)));
+        let t234 = fma(-s_panda_joint7, t226, c_panda_joint7 * t225);
+        let t235 = fma(c_panda_joint7, t226, s_panda_joint7 * t225);
+        let t236 = s_panda_joint7 * t229;
+        let t237 = c_panda_joint7 * t229;
+        let t238 = fma(s_panda_joint7, t228, t237);
+        let t239 = fma(c_panda_joint7, t231, t236);
+        let t240 = c_panda_joint7 * t230;
+        let t241 = s_panda_joint7 * t232;
+        let t242 = t240 - t241;
+        let t243 = fma(c_panda_joint7, t232, s_panda_joint7 * t230);
+        let t244 = T::lit(0.088) * t234;
+        let t245 = T::lit(0.176) * t234;
+        let t246 = T::lit(0.007744) * t224;
+        let t247 = fma(
+            T::lit(0.060149), p.m_panda_link6,
+            fma(T::lit(0.088), t224, t234),
+        );
+        let t248 = fma(-T::lit(0.014117), p.m_panda_link6, -t227);
+        let t249 = fma(T::lit(0.000309896978), p.m_panda_link6, p.ixx_panda_link6)
+            + (fma(
+                -s_panda_joint7,
+                fma(-s_panda_joint7, t231, t237),
+                c_panda_joint7 * fma(c_panda_joint7, t228, -t236),
+            ) - (t244 + t244) + t245);
+        let t250 = fma(T::lit(0.000849123433), p.m_panda_link6, p.ixy_panda_link6)
+            + fma(T::lit(0.088), t227, t241 - t240);
+        let t251 = fma(T::lit(0.000632587033), p.m_panda_link6, p.ixz_panda_link6)
+            + fma(
+                -T::lit(0.088), t235,
+                fma(-s_panda_joint7, t239, c_panda_joint7 * t238),
+            );
+        let t252 = fma(T::lit(0.00372850949), p.m_panda_link6, p.iyy_panda_link6)
+            + (t233 + t245 + t246);
+        let t253 = fma(-T::lit(0.000148468489), p.m_panda_link6, p.iyz_panda_link6)
+            - t243;
+        let t254 = fma(T::lit(0.00381719189), p.m_panda_link6, p.izz_panda_link6)
+            + (t246 + (fma(c_panda_joint7, t239, s_panda_joint7 * t238) + t245));
+        [
+            t151, t154, t167, t173, t179, t187, t188, t189, t190, t191, t192, t200, t224, t233,
+            t234, t235, t242, t243, t247, t248, t249, t250, t251, t252, t253, t254,
+        ]
+    };
+    let [t264, t274, t287, t297, t307, t314, t317, t319, t322, t323, t324, t325, t329,
+    t330, t331, t332, t333, t334, t335, t337, t338, t345, t346, t347, t352, t356, t357,
+    t358, t363, t368, t372, t373, t374, t378, t379, t380, t381, t382] = {
+        let t255 = fma(-s_panda_joint6, t248, c_panda_joint6 * t247);
+        let t256 = fma(c_panda_joint6, t248, s_panda_joint6 * t247);
+        let t257 = s_panda_joint6 * t250;
+        let t258 = c_panda_joint6 * t250;
+        let t259 = fma(s_panda_joint6, t249, t258);
+        let t260 = fma(c_panda_joint6, t252, t257);
+        let t261 = c_panda_joint6 * t251;
+        let t262 = s_panda_joint6 * t253;
+        let t263 = t261 - t262;
+        let t264 = fma(c_panda_joint6, t253, s_panda_joint6 * t251);
+        let t265 = p.m_panda_link5 + (p.m_panda_link6 + t224);
+        let t266 = fma(-T::lit(0.011953), p.m_panda_link5, t255);
+        let t267 = fma(
+            T::lit(0.041065), p.m_panda_link5,
+            -fma(-T::lit(0.010517), p.m_panda_link6, t235),
+        );
+        let t268 = fma(-T::lit(0.038437), p.m_panda_link5, t256);
+        let t269 = fma(T::lit(0.003163737194), p.m_panda_link5, p.ixx_panda_link5)
+            + fma(
+                -s_panda_joint6,
+                fma(-s_panda_joint6, t252, t258),
+                c_panda_joint6 * fma(c_panda_joint6, t249, -t257),
+            );
+        let t270 = fma(T::lit(0.000490849945), p.m_panda_link5, p.ixy_panda_link5)
+            + (t262 - t261);
+        let t271 = fma(-T::lit(0.000459437461), p.m_panda_link5, p.ixz_panda_link5)
+            + fma(-s_panda_joint6, t260, c_panda_joint6 * t259);
+        let t272 = fma(T::lit(0.001620277178), p.m_panda_link5, p.iyy_panda_link5)
+            + t254;
+        let t273 = fma(T::lit(0.001578415405), p.m_panda_link5, p.iyz_panda_link5)
+            - t264;
+        let t274 = fma(T::lit(0.001829208434), p.m_panda_link5, p.izz_panda_link5)
+            + fma(c_panda_joint6, t260, s_panda_joint6 * t259);
+        let t275 = c_panda_joint5 * t266;
+        let t276 = s_panda_joint5 * t267;
+        let t277 = t275 - t276;
+        let t278 = fma(c_panda_joint5, t267, s_panda_joint5 * t266);
+        let t279 = s_panda_joint5 * t270;
+        let t280 = c_panda_joint5 * t270;
+        let t281 = fma(s_panda_joint5, t269, t280);
+        let t282 = fma(c_panda_joint5, t272, t279);
+        let t283 = fma(-s_panda_joint5, t273, c_panda_joint5 * t271);
+        let t284 = (-T::lit(0.0825)) * t277;
+        let t285 = T::lit(0.384) * t268;
+        let t286 = T::lit(2.0) * (t284 + t285);
+        let t287 = fma(
+            T::lit(0.384), t278,
+            -fma(c_panda_joint5, t273, s_panda_joint5 * t271),
+        );
+        let t288 = p.m_panda_link4 + t265;
+        let t289 = fma(
+            -T::lit(0.05317), p.m_panda_link4,
+            fma(-T::lit(0.0825), t265, t277),
+        );
+        let t290 = fma(
+            T::lit(0.104419), p.m_panda_link4,
+            fma(T::lit(0.384), t265, t268),
+        );
+        let t291 = fma(T::lit(0.027454), p.m_panda_link4, -t278);
+        let t292 = fma(T::lit(0.011657049677), p.m_panda_link4, p.ixx_panda_link4)
+            + fma(
+                T::lit(0.147456), t265,
+                fma(
+                    -s_panda_joint5,
+                    fma(-s_panda_joint5, t272, t280),
+                    c_panda_joint5 * fma(c_panda_joint5, t269, -t279),
+                ) - (t284 + t284) + t286,
+            );
+        let t293 = fma(T::lit(0.00555195823), p.m_panda_link4, p.ixy_panda_link4)
+            + fma(
+                T::lit(0.03168), t265,
+                t283 - fma(T::lit(0.384), t277, (-T::lit(0.0825)) * t268),
+            );
+        let t294 = fma(T::lit(0.00145972918), p.m_panda_link4, p.ixz_panda_link4)
+            + fma(
+                -T::lit(0.0825), t278,
+                fma(-c_panda_joint5, t281, s_panda_joint5 * t282),
+            );
+        let t295 = fma(T::lit(0.003580771016), p.m_panda_link4, p.iyy_panda_link4)
+            + fma(T::lit(0.00680625), t265, t286 + (t274 - (t285 + t285)));
+        let t296 = fma(-T::lit(0.002866719226), p.m_panda_link4, p.iyz_panda_link4)
+            + t287;
+        let t297 = fma(T::lit(0.013730376461), p.m_panda_link4, p.izz_panda_link4)
+            + fma(
+                T::lit(0.15426225), t265,
+                fma(c_panda_joint5, t282, s_panda_joint5 * t281) + t286,
+            );
+        let t298 = fma(-s_panda_joint4, t290, c_panda_joint4 * t289);
+        let t299 = fma(c_panda_joint4, t290, s_panda_joint4 * t289);
+        let t300 = s_panda_joint4 * t293;
+        let t301 = c_panda_joint4 * t293;
+        let t302 = fma(s_panda_joint4, t292, t301);
+        let t303 = fma(c_panda_joint4, t295, t300);
+        let t304 = c_panda_joint4 * t294;
+        let t305 = s_panda_joint4 * t296;
+        let t306 = t304 - t305;
+        let t307 = fma(c_panda_joint4, t296, s_panda_joint4 * t294);
+        let t308 = T::lit(0.0825) * t298;
+        let t309 = T::lit(0.165) * t298;
+        let t310 = T::lit(0.00680625) * t288;
+        let t311 = fma(
+            T::lit(0.027518), p.m_panda_link3,
+            fma(T::lit(0.0825), t288, t298),
+        );
+        let t312 = fma(T::lit(0.039252), p.m_panda_link3, -t291);
+        let t313 = fma(-T::lit(0.066502), p.m_panda_link3, t299);
+        let t314 = fma(T::lit(0.005963235508), p.m_panda_link3, p.ixx_panda_link3)
+            + (fma(
+                -s_panda_joint4,
+                fma(-s_panda_joint4, t295, t301),
+                c_panda_joint4 * fma(c_panda_joint4, t292, -t300),
+            ) - (t308 + t308) + t309);
+        let t315 = fma(-T::lit(0.001080136536), p.m_panda_link3, p.ixy_panda_link3)
+            + fma(T::lit(0.0825), t291, t305 - t304);
+        let t316 = fma(T::lit(0.001830002036), p.m_panda_link3, p.ixz_panda_link3)
+            + fma(
+                -T::lit(0.0825), t299,
+                fma(-s_panda_joint4, t303, c_panda_joint4 * t302),
+            );
+        let t317 = fma(T::lit(0.005179756328), p.m_panda_link3, p.iyy_panda_link3)
+            + (t297 + t309 + t310);
+        let t318 = fma(T::lit(0.002610336504), p.m_panda_link3, p.iyz_panda_link3)
+            - t307;
+        let t319 = fma(T::lit(0.002297959828), p.m_panda_link3, p.izz_panda_link3)
+            + (t310 + (fma(c_panda_joint4, t303, s_panda_joint4 * t302) + t309));
+        let t320 = fma(-s_panda_joint3, t312, c_panda_joint3 * t311);
+        let t321 = fma(c_panda_joint3, t312, s_panda_joint3 * t311);
+        let t322 = s_panda_joint3 * t315;
+        let t323 = c_panda_joint3 * t315;
+        let t324 = fma(s_panda_joint3, t314, t323);
+        let t325 = fma(c_panda_joint3, t317, t322);
+        let t326 = c_panda_joint3 * t316;
+        let t327 = s_panda_joint3 * t318;
+        let t328 = fma(c_panda_joint3, t318, s_panda_joint3 * t316);
+        let t329 = T::lit(0.316) * t313;
+        let t330 = T::lit(0.632) * t313;
+        let t331 = T::lit(0.099856) * (p.m_panda_link3 + t288);
+        let t332 = fma(-T::lit(0.00009020952), p.m_panda_link2, p.ixy_panda_link2)
+            + fma(T::lit(0.316), t320, t327 - t326);
+        let t333 = -fma(
+            c_panda_joint2,
+            fma(T::lit(0.0001003764), p.m_panda_link2, p.iyz_panda_link2)
+                + fma(T::lit(0.316), t321, -t328),
+            s_panda_joint2
+                * (fma(T::lit(0.000010977795), p.m_panda_link2, p.ixz_panda_link2)
+                    + fma(-s_panda_joint3, t325, c_panda_joint3 * t324)),
+        );
+        let t334 = fma(-T::lit(0.316), t321, t328);
+        let t335 = fma(
+            -s_panda_joint2,
+            fma(-T::lit(0.316), t320, t326 - t327),
+            c_panda_joint2 * t319,
+        );
+        let t336 = fma(-T::lit(0.0825), t298, -t297);
+        let t337 = fma(
+            -T::lit(0.316),
+            c_panda_joint3 * t299,
+            fma(c_panda_joint3, t336, s_panda_joint3 * t306),
+        );
+        let t338 = fma(
+            -s_panda_joint2,
+            fma(
+                T::lit(0.316),
+                s_panda_joint3 * t299,
+                fma(-s_panda_joint3, t336, c_panda_joint3 * t306),
+            ),
+            c_panda_joint2 * t307,
+        );
+        let t339 = t276 - t275;
+        let t340 = fma(T::lit(0.384), t339, t283);
+        let t341 = fma(T::lit(0.0825), t339, t274);
+        let t342 = c_panda_joint4 * t278;
+        let t343 = fma(-s_panda_joint4, t341, c_panda_joint4 * t340);
+        let t344 = fma(T::lit(0.0825), s_panda_joint4 * t278, -t287);
+        let t345 = fma(
+            -T::lit(0.0825), t339,
+            fma(c_panda_joint4, t341, s_panda_joint4 * t340),
+        );
+        let t346 = fma(
+            T::lit(0.316),
+            fma(-c_panda_joint3, t342, s_panda_joint3 * t339),
+            fma(c_panda_joint3, t344, s_panda_joint3 * t343),
+        );
+        let t347 = fma(
+            -s_panda_joint2,
+            fma(
+                T::lit(0.316),
+                fma(c_panda_joint3, t339, s_panda_joint3 * t342),
+                fma(-s_panda_joint3, t344, c_panda_joint3 * t343),
+            ),
+            c_panda_joint2 * t345,
+        );
+        let t348 = c_panda_joint5 * t256;
+        let t349 = s_panda_joint5 * t256;
+        let t350 = fma(
+            T::lit(0.384), t349,
+            fma(s_panda_joint5, t254, c_panda_joint5 * t263),
+        );
+        let t351 = fma(T::lit(0.0825), t349, t264);
+        let t352 = fma(-s_panda_joint5, t263, c_panda_joint5 * t254)
+            + fma(T::lit(0.384), t348, (-T::lit(0.0825)) * t255);
+        let t353 = fma(s_panda_joint4, t255, c_panda_joint4 * t348);
+        let t354 = fma(-s_panda_joint4, t351, c_panda_joint4 * t350);
+        let t355 = fma(
+            -T::lit(0.0825),
+            fma(-s_panda_joint4, t348, c_panda_joint4 * t255),
+            -t352,
+        );
+        let t356 = fma(
+            -T::lit(0.0825), t349,
+            fma(c_panda_joint4, t351, s_panda_joint4 * t350),
+        );
+        let t357 = fma(
+            T::lit(0.316),
+            fma(-c_panda_joint3, t353, s_panda_joint3 * t349),
+            fma(c_panda_joint3, t355, s_panda_joint3 * t354),
+        );
+        let t358 = fma(
+            -s_panda_joint2,
+            fma(
+                T::lit(0.316),
+                fma(c_panda_joint3, t349, s_panda_joint3 * t353),
+                fma(-s_panda_joint3, t355, c_panda_joint3 * t354),
+            ),
+            c_panda_joint2 * t356,
+        );
+        let t359 = fma(-T::lit(0.088), t234, -t233);
+        let t360 = c_panda_joint6 * t235;
+        let t361 = s_panda_joint6 * t235;
+        let t362 = fma(-s_panda_joint6, t359, c_panda_joint6 * t242);
+        let t363 = fma(c_panda_joint6, t359, s_panda_joint6 * t242);
+        let t364 = fma(-c_panda_joint5, t360, s_panda_joint5 * t234);
+        let t365 = fma(c_panda_joint5, t234, s_panda_joint5 * t360);
+        let t366 = fma(
+            T::lit(0.384), t365,
+            fma(s_panda_joint5, t243, c_panda_joint5 * t362),
+        );
+        let t367 = fma(T::lit(0.0825), t365, t363);
+        let t368 = fma(-s_panda_joint5, t362, c_panda_joint5 * t243)
+            + fma(-T::lit(0.384), t364, T::lit(0.0825) * t361);
+        let t369 = fma(s_panda_joint4, t361, c_panda_joint4 * t364);
+        let t370 = fma(-s_panda_joint4, t367, c_panda_joint4 * t366);
+        let t371 = fma(
+            -T::lit(0.0825),
+            fma(-c_panda_joint4, t361, s_panda_joint4 * t364),
+            -t368,
+        );
+        let t372 = fma(
+            -T::lit(0.0825), t365,
+            fma(c_panda_joint4, t367, s_panda_joint4 * t366),
+        );
+        let t373 = fma(
+            T::lit(0.316),
+            fma(s_panda_joint3, t365, c_panda_joint3 * t369),
+            fma(c_panda_joint3, t371, s_panda_joint3 * t370),
+        );
+        let t374 = fma(
+            -s_panda_joint2,
+            fma(
+                -T::lit(0.316),
+                fma(-c_panda_joint3, t365, s_panda_joint3 * t369),
+                fma(-s_panda_joint3, t371, c_panda_joint3 * t370),
+            ),
+            c_panda_joint2 * t372,
+        );
+        let t375 = fma(
+            -T::lit(0.0584), p.m_panda_leftfinger,
+            (-T::lit(0.025)) * p.m_panda_leftfinger,
+        );
+        let t376 = (-T::lit(0.7071067811865476)) * p.m_panda_leftfinger;
+        let t377 = T::lit(0.7071067811865476) * p.m_panda_leftfinger;
+        let t378 = fma(-T::lit(0.107), t377, T::lit(0.7071067811865476) * t375);
+        let t379 = fma(-T::lit(0.107), t376, (-T::lit(0.7071067811865476)) * t375);
+        let t380 = fma(s_panda_joint7, t377, c_panda_joint7 * t376);
+        let t381 = fma(-s_panda_joint7, t376, c_panda_joint7 * t377);
+        let t382 = fma(-s_panda_joint7, t379, c_panda_joint7 * t378);
+        [
+            t264, t274, t287, t297, t307, t314, t317, t319, t322, t323, t324, t325, t329, t330,
+            t331, t332, t333, t334, t335, t337, t338, t345, t346, t347, t352, t356, t357, t358,
+            t363, t368, t372, t373, t374, t378, t379, t380, t381, t382,
+        ]
+    };
+    let [t383, t387, t392, t396, t397, t398, t406, t410, t415, t419, t420, t421] = {
+        let t383 = fma(c_panda_joint7, t379, s_panda_joint7 * t378);
+        let t384 = c_panda_joint6 * t380;
+        let t385 = s_panda_joint6 * t380;
+        let t386 = fma(T::lit(0.088), s_panda_joint6 * t381, c_panda_joint6 * t382);
+        let t387 = fma(-T::lit(0.088), c_panda_joint6 * t381, s_panda_joint6 * t382);
+        let t388 = fma(-c_panda_joint5, t384, s_panda_joint5 * t381);
+        let t389 = fma(c_panda_joint5, t381, s_panda_joint5 * t384);
+        let t390 = fma(
+            T::lit(0.384), t389,
+            fma(s_panda_joint5, t383, c_panda_joint5 * t386),
+        );
+        let t391 = fma(T::lit(0.0825), t389, t387);
+        let t392 = fma(-s_panda_joint5, t386, c_panda_joint5 * t383)
+            + fma(-T::lit(0.384), t388, T::lit(0.0825) * t385);
+        let t393 = fma(s_panda_joint4, t385, c_panda_joint4 * t388);
+        let t394 = fma(-s_panda_joint4, t391, c_panda_joint4 * t390);
+        let t395 = fma(
+            -T::lit(0.0825),
+            fma(-c_panda_joint4, t385, s_panda_joint4 * t388),
+            -t392,
+        );
+        let t396 = fma(
+            -T::lit(0.0825), t389,
+            fma(c_panda_joint4, t391, s_panda_joint4 * t390),
+        );
+        let t397 = fma(
+            T::lit(0.316),
+            fma(s_panda_joint3, t389, c_panda_joint3 * t393),
+            fma(c_panda_joint3, t395, s_panda_joint3 * t394),
+        );
+        let t398 = fma(
+            -s_panda_joint2,
+            fma(
+                -T::lit(0.316),
+                fma(-c_panda_joint3, t389, s_panda_joint3 * t393),
+                fma(-s_panda_joint3, t395, c_panda_joint3 * t394),
+            ),
+            c_panda_joint2 * t396,
+        );
+        let t399 = (-T::lit(0.7071067811865476)) * p.m_panda_rightfinger;
+        let t400 = T::lit(0.7071067811865476) * p.m_panda_rightfinger;
+        let t401 = fma(T::lit(0.107), t400, T::lit(0.7071067811865476) * t200);
+        let t402 = fma(T::lit(0.107), t399, (-T::lit(0.7071067811865476)) * t200);
+        let t403 = fma(s_panda_joint7, t400, c_panda_joint7 * t399);
+        let t404 = fma(-c_panda_joint7, t400, s_panda_joint7 * t399);
+        let t405 = fma(-s_panda_joint7, t402, c_panda_joint7 * t401);
+        let t406 = fma(c_panda_joint7, t402, s_panda_joint7 * t401);
+        let t407 = c_panda_joint6 * t403;
+        let t408 = s_panda_joint6 * t403;
+        let t409 = fma(T::lit(0.088), s_panda_joint6 * t404, c_panda_joint6 * t405);
+        let t410 = fma(-T::lit(0.088), c_panda_joint6 * t404, s_panda_joint6 * t405);
+        let t411 = fma(s_panda_joint5, t404, c_panda_joint5 * t407);
+        let t412 = fma(-s_panda_joint5, t407, c_panda_joint5 * t404);
+        let t413 = fma(
+            T::lit(0.384), t412,
+            fma(s_panda_joint5, t406, c_panda_joint5 * t409),
+        );
+        let t414 = fma(T::lit(0.0825), t412, t410);
+        let t415 = fma(-s_panda_joint5, t409, c_panda_joint5 * t406)
+            + fma(-T::lit(0.384), t411, (-T::lit(0.0825)) * t408);
+        let t416 = fma(-s_panda_joint4, t408, c_panda_joint4 * t411);
+        let t417 = fma(-s_panda_joint4, t414, c_panda_joint4 * t413);
+        let t418 = fma(
+            -T::lit(0.0825),
+            fma(c_panda_joint4, t408, s_panda_joint4 * t411),
+            -t415,
+        );
+        let t419 = fma(
+            -T::lit(0.0825), t412,
+            fma(c_panda_joint4, t414, s_panda_joint4 * t413),
+        );
+        let t420 = fma(
+            T::lit(0.316),
+            fma(s_panda_joint3, t412, c_panda_joint3 * t416),
+            fma(c_panda_joint3, t418, s_panda_joint3 * t417),
+        );
+        let t421 = fma(
+            -s_panda_joint2,
+            fma(
+                -T::lit(0.316),
+                fma(-c_panda_joint3, t412, s_panda_joint3 * t416),
+                fma(-s_panda_joint3, t418, c_panda_joint3 * t417),
+            ),
+            c_panda_joint2 * t419,
+        );
+        [t383, t387, t392, t396, t397, t398, t406, t410, t415, t419, t420, t421]
+    };
+    (
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    fma(T::lit(0.000019346186), p.m_panda_link1, p.izz_panda_link1)
+                        + fma(
+                            c_panda_joint2,
+                            fma(
+                                c_panda_joint2,
+                                fma(
+                                    T::lit(0.000022080906), p.m_panda_link2, p.iyy_panda_link2,
+                                ) + (t330 + (t319 - (t329 + t329))),
+                                s_panda_joint2 * t332,
+                            ),
+                            s_panda_joint2
+                                * fma(
+                                    c_panda_joint2, t332,
+                                    s_panda_joint2
+                                        * (fma(
+                                            T::lit(0.000837053425), p.m_panda_link2,
+                                            p.ixx_panda_link2,
+                                        )
+                                            + (fma(
+                                                -s_panda_joint3,
+                                                fma(-s_panda_joint3, t317, t323),
+                                                c_panda_joint3 * fma(c_panda_joint3, t314, -t322),
+                                            ) + t330 + t331)),
+                                ),
+                        ),
+                    t333, t335, t338, t347, t358, t374, t398, t421,
+                ],
+                [
+                    t333,
+                    fma(T::lit(0.000834704281), p.m_panda_link2, p.izz_panda_link2)
+                        + (t331
+                            + (fma(c_panda_joint3, t325, s_panda_joint3 * t324) + t330)),
+                    t334, t337, t346, t357, t373, t397, t420,
+                ],
+                [t335, t334, t319, t307, t345, t356, t372, t396, t419],
+                [t338, t337, t307, t297, t287, t352, t368, t392, t415],
+                [t347, t346, t345, t287, t274, t264, t363, t387, t410],
+                [t358, t357, t356, t352, t264, t254, t243, t383, t406],
+                [t374, t373, t372, t368, t363, t243, t233, zero, zero],
+                [t398, t397, t396, t392, t387, t383, zero, p.m_panda_leftfinger, zero],
+                [t421, t420, t419, t415, t410, t406, zero, zero, p.m_panda_rightfinger],
+            ]),
+        ),
+        nalgebra::SVector::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    -fma(
+                        c_panda_joint2,
+                        fma(t0, t11, dpanda_joint2 * t9)
+                            + fma(-p.ixy_panda_link2, t2, p.iyy_panda_link2 * t3)
+                            + fma(T::lit(0.003495), t105, T::lit(0.003141) * t87) - t192,
+                        s_panda_joint2
+                            * (fma(-p.ixx_panda_link2, t2, p.ixy_panda_link2 * t3)
+                                - fma(dpanda_joint2, t10, t1 * t11)
+                                + fma(-T::lit(0.003495), t106, (-T::lit(0.02872)) * t87)
+                                + fma(
+                                    -T::lit(0.316),
+                                    fma(c_panda_joint3, t189, s_panda_joint3 * t188),
+                                    fma(-s_panda_joint3, t191, c_panda_joint3 * t190),
+                                )),
+                    ),
+                    fma(-t0, t10, t1 * t9)
+                        + fma(-p.ixz_panda_link2, t2, p.iyz_panda_link2 * t3)
+                        + fma(T::lit(0.02872), t105, (-T::lit(0.003141)) * t106)
+                        + fma(
+                            T::lit(0.316),
+                            fma(-s_panda_joint3, t189, c_panda_joint3 * t188),
+                            fma(c_panda_joint3, t191, s_panda_joint3 * t190),
+                        ),
+                    t192, t187, t179, t173, t167, t151, -t154,
+                ],
+            ]),
+        ),
+    )
+}
 /// The stacked coupling matrix C(q) = ∂u/∂q̇ of all bodies, in body order (Eq. 3 and 7).
 ///
 /// Cost: 640 additions, 901 multiplications, 0 divisions, 7 sin_cos calls (1548 operations). Built from the structured form.
@@ -19882,7 +21168,7 @@ pub fn forward_dynamics<T: crate::Real>(
 /// The operation count of every straight-line function (additions, multiplications, divisions and
 /// sin_cos calls after common-subexpression elimination), as in each function's documentation, and how
 /// many of those operations are sin_cos calls (each gives a sine and a cosine).
-pub const OPERATION_COUNTS: [(&str, usize, usize); 25] = [
+pub const OPERATION_COUNTS: [(&str, usize, usize); 26] = [
     ("mass_matrix", 895, 6),
     ("gravity", 155, 6),
     ("input_matrix", 0, 0),
@@ -19891,6 +21177,7 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 25] = [
     ("inverse_dynamics", 1224, 6),
     ("mass_matrix_bias_gravity", 2121, 6),
     ("mass_matrix_and_rhs", 2078, 6),
+    ("mass_matrix_and_nonlinear_effects", 2069, 6),
     ("coupling_matrix", 1548, 7),
     ("kinetic_energy", 943, 7),
     ("potential_energy", 125, 6),

@@ -3410,6 +3410,838 @@ pub fn mass_matrix_and_rhs<T: crate::Number>(
         ),
     )
 }
+/// M(q) and the nonlinear effects h(q, q̇) + g(q) in one call, with their shared work done once: the outputs of Pinocchio's `crba` and `nonLinearEffects`, for computed-torque control (τ = M v + h + g).
+///
+/// Cost: 587 additions, 702 multiplications, 0 divisions, 5 sin_cos calls (1294 operations). Built from the recursive form (3000 with the structured form).
+#[inline]
+pub fn mass_matrix_and_nonlinear_effects<T: crate::Number>(
+    p: &Params<T>,
+    q: &nalgebra::SVector<T, NQ>,
+    qd: &nalgebra::SVector<T, DOF>,
+) -> (nalgebra::SMatrix<T, DOF, DOF>, nalgebra::SVector<T, DOF>) {
+    let [[_, shoulder_lift_joint, elbow_joint, wrist_1_joint, wrist_2_joint,
+    wrist_3_joint]] = q.data.0;
+    let [[dshoulder_pan_joint, dshoulder_lift_joint, delbow_joint, dwrist_1_joint,
+    dwrist_2_joint, dwrist_3_joint]] = qd.data.0;
+    let fma = T::fmuladd;
+    let [s_shoulder_lift_joint, s_elbow_joint, s_wrist_1_joint, s_wrist_2_joint,
+    s_wrist_3_joint, c_shoulder_lift_joint, c_elbow_joint, c_wrist_1_joint,
+    c_wrist_2_joint, c_wrist_3_joint, t0, t1, t2, t3, t4, t6, t7, t9, t10, t11, t12, t13,
+    t14, t20, t21, t22, t23, t24, t25, t29, t30, t31, t32, t33, t34, t38, t39, t40, t62,
+    t63, t65, t66, t67, t69, t70, t71, t77, t81, t82, t87, t88, t93, t94, t95, t119,
+    t120, t121, t122, t123, t124, t125, t126] = {
+        let (
+            [s_shoulder_lift_joint,
+            s_elbow_joint, s_wrist_1_joint, s_wrist_2_joint, s_wrist_3_joint,
+            ],
+            [c_shoulder_lift_joint,
+            c_elbow_joint, c_wrist_1_joint, c_wrist_2_joint, c_wrist_3_joint,
+            ],
+        ) = crate::sin_cos_array([
+            shoulder_lift_joint, elbow_joint, wrist_1_joint, wrist_2_joint, wrist_3_joint,
+        ]);
+        let t0 = dshoulder_pan_joint * s_shoulder_lift_joint;
+        let t1 = dshoulder_pan_joint * c_shoulder_lift_joint;
+        let t2 = dshoulder_lift_joint * t1;
+        let t3 = dshoulder_lift_joint * t0;
+        let t4 = s_shoulder_lift_joint * p.g;
+        let t5 = c_shoulder_lift_joint * p.g;
+        let t6 = fma(-T::lit(0.11336), t0, (-T::lit(0.2125)) * dshoulder_lift_joint);
+        let t7 = t1 * t1;
+        let t8 = t0 * t1;
+        let t9 = fma(
+            -dshoulder_lift_joint, p.ixz_upper_arm_link,
+            fma(p.iyz_upper_arm_link, t1, p.izz_upper_arm_link * t0),
+        );
+        let t10 = fma(
+            -dshoulder_lift_joint, p.ixy_upper_arm_link,
+            fma(p.iyy_upper_arm_link, t1, p.iyz_upper_arm_link * t0),
+        );
+        let t11 = fma(
+            dshoulder_lift_joint, p.ixx_upper_arm_link,
+            -fma(p.ixy_upper_arm_link, t1, p.ixz_upper_arm_link * t0),
+        );
+        let t12 = fma(s_elbow_joint, t1, c_elbow_joint * t0);
+        let t13 = fma(-s_elbow_joint, t0, c_elbow_joint * t1);
+        let t14 = dshoulder_lift_joint + delbow_joint;
+        let t15 = (-T::lit(0.425)) * t3;
+        let t16 = t4
+            + fma(
+                T::lit(0.425),
+                dshoulder_lift_joint * dshoulder_lift_joint,
+                T::lit(0.425) * t7,
+            );
+        let t17 = fma(-T::lit(0.0265), t12, (-T::lit(0.24225)) * t14);
+        let t18 = t13 * t13;
+        let t19 = t12 * t13;
+        let t20 = fma(
+            -p.ixz_forearm_link, t14,
+            fma(p.iyz_forearm_link, t13, p.izz_forearm_link * t12),
+        );
+        let t21 = fma(
+            -p.ixy_forearm_link, t14,
+            fma(p.iyy_forearm_link, t13, p.iyz_forearm_link * t12),
+        );
+        let t22 = fma(
+            p.ixx_forearm_link, t14,
+            -fma(p.ixy_forearm_link, t13, p.ixz_forearm_link * t12),
+        );
+        let t23 = fma(s_wrist_1_joint, t13, c_wrist_1_joint * t12);
+        let t24 = fma(-s_wrist_1_joint, t12, c_wrist_1_joint * t13);
+        let t25 = dwrist_1_joint + t14;
+        let t26 = fma(T::lit(0.01634), t25, T::lit(0.10735) * t24);
+        let t27 = t23 * t25;
+        let t28 = t23 * t23;
+        let t29 = fma(
+            p.ixy_wrist_1_link, t25,
+            fma(-p.ixz_wrist_1_link, t24, p.ixx_wrist_1_link * t23),
+        );
+        let t30 = fma(
+            -p.iyz_wrist_1_link, t25,
+            fma(-p.ixz_wrist_1_link, t23, p.izz_wrist_1_link * t24),
+        );
+        let t31 = fma(
+            p.iyy_wrist_1_link, t25,
+            fma(-p.iyz_wrist_1_link, t24, p.ixy_wrist_1_link * t23),
+        );
+        let t32 = fma(s_wrist_2_joint, t25, c_wrist_2_joint * t23);
+        let t33 = fma(-s_wrist_2_joint, t23, c_wrist_2_joint * t25);
+        let t34 = dwrist_2_joint - t24;
+        let t35 = fma(-T::lit(0.01634), t34, T::lit(0.09285) * t33);
+        let t36 = t32 * t34;
+        let t37 = t32 * t32;
+        let t38 = fma(
+            -p.ixy_wrist_2_link, t34,
+            fma(p.ixz_wrist_2_link, t33, p.ixx_wrist_2_link * t32),
+        );
+        let t39 = fma(
+            -p.iyz_wrist_2_link, t34,
+            fma(p.izz_wrist_2_link, t33, p.ixz_wrist_2_link * t32),
+        );
+        let t40 = fma(
+            p.iyy_wrist_2_link, t34,
+            -fma(p.iyz_wrist_2_link, t33, p.ixy_wrist_2_link * t32),
+        );
+        let t41 = fma(-s_wrist_3_joint, t34, c_wrist_3_joint * t32);
+        let t42 = fma(c_wrist_3_joint, t34, s_wrist_3_joint * t32);
+        let t43 = dwrist_3_joint + t33;
+        let t44 = t41 * t43;
+        let t45 = t42 * t43;
+        let t46 = t41 * t41;
+        let t47 = t42 * t42;
+        let t48 = fma(
+            p.ixz_wrist_3_link, t43,
+            fma(-p.ixy_wrist_3_link, t42, p.ixx_wrist_3_link * t41),
+        );
+        let t49 = fma(
+            p.iyz_wrist_3_link, t43,
+            fma(-p.iyy_wrist_3_link, t42, p.ixy_wrist_3_link * t41),
+        );
+        let t50 = fma(
+            p.izz_wrist_3_link, t43,
+            fma(-p.iyz_wrist_3_link, t42, p.ixz_wrist_3_link * t41),
+        );
+        let t51 = fma(
+            p.ixz_ft_sensor, t43,
+            fma(-p.ixy_ft_sensor, t42, p.ixx_ft_sensor * t41),
+        );
+        let t52 = fma(
+            p.iyz_ft_sensor, t43,
+            fma(-p.iyy_ft_sensor, t42, p.ixy_ft_sensor * t41),
+        );
+        let t53 = fma(
+            p.izz_ft_sensor, t43,
+            fma(-p.iyz_ft_sensor, t42, p.ixz_ft_sensor * t41),
+        );
+        let t54 = fma(
+            -T::lit(0.7071067811865476),
+            t42,
+            T::lit(0.7071067811865476) * t41,
+        );
+        let t55 = fma(T::lit(0.7071067811865476), t42, T::lit(0.7071067811865476) * t41);
+        let t56 = fma(T::lit(0.003), t43, (-T::lit(0.06)) * t55);
+        let t57 = fma(-T::lit(0.06), t54, T::lit(0.004) * t43);
+        let t58 = fma(T::lit(0.004), t55, (-T::lit(0.003)) * t54);
+        let t59 = fma(p.ixz_tool, t43, fma(-p.ixy_tool, t55, p.ixx_tool * t54));
+        let t60 = fma(p.iyz_tool, t43, fma(-p.iyy_tool, t55, p.ixy_tool * t54));
+        let t61 = fma(p.izz_tool, t43, fma(-p.iyz_tool, t55, p.ixz_tool * t54));
+        let t62 = fma(delbow_joint, t13, fma(-s_elbow_joint, t3, c_elbow_joint * t2));
+        let t63 = fma(delbow_joint, t12, fma(c_elbow_joint, t3, s_elbow_joint * t2));
+        let t64 = t15 + t15;
+        let t65 = p.m_forearm_link
+            * (fma(-T::lit(0.0265), t18, t12 * t17) + fma(-T::lit(0.24225), t63, t64));
+        let t66 = fma(
+            dwrist_1_joint, t24,
+            fma(-s_wrist_1_joint, t63, c_wrist_1_joint * t62),
+        );
+        let t67 = fma(
+            dwrist_1_joint, t23,
+            fma(c_wrist_1_joint, t63, s_wrist_1_joint * t62),
+        );
+        let t68 = fma(-T::lit(0.39225), t12 * t14, fma(-T::lit(0.39225), t63, t64));
+        let t69 = p.m_wrist_1_link
+            * (fma(-t24, t26, (-T::lit(0.10735)) * t28)
+                + fma(-T::lit(0.01634), t66, t68));
+        let t70 = fma(c_wrist_2_joint, t66, dwrist_2_joint * t33);
+        let t71 = fma(s_wrist_2_joint, t66, dwrist_2_joint * t32);
+        let t72 = fma(-T::lit(0.10915), t24 * t24, (-T::lit(0.10915)) * t28) + t68;
+        let t73 = fma(
+            -dwrist_3_joint, t42,
+            fma(-s_wrist_3_joint, t67, c_wrist_3_joint * t70),
+        );
+        let t74 = fma(
+            dwrist_3_joint, t41,
+            fma(c_wrist_3_joint, t67, s_wrist_3_joint * t70),
+        );
+        let t75 = fma(
+            -T::lit(0.7071067811865476),
+            t74,
+            T::lit(0.7071067811865476) * t73,
+        );
+        let t76 = fma(T::lit(0.7071067811865476), t74, T::lit(0.7071067811865476) * t73);
+        let t77 = p.m_upper_arm_link
+            * (fma(-T::lit(0.2125), t8, T::lit(0.11336) * t2)
+                + fma(-T::lit(0.11336), t2, t5));
+        let t78 = fma(-T::lit(0.425), t8, t5);
+        let t79 = fma(s_elbow_joint, t78, c_elbow_joint * t16);
+        let t80 = fma(-s_elbow_joint, t16, c_elbow_joint * t78);
+        let t81 = p.m_forearm_link
+            * (fma(-t14, t17, T::lit(0.24225) * t18) + fma(-T::lit(0.0265), t63, t79));
+        let t82 = p.m_forearm_link
+            * (fma(-T::lit(0.24225), t19, T::lit(0.0265) * (t13 * t14))
+                + fma(-T::lit(0.0265), t62, t80));
+        let t83 = fma(T::lit(0.39225), t14 * t14, T::lit(0.39225) * t18) + t79;
+        let t84 = fma(-T::lit(0.39225), t19, t80);
+        let t85 = fma(s_wrist_1_joint, t84, c_wrist_1_joint * t83);
+        let t86 = fma(-s_wrist_1_joint, t83, c_wrist_1_joint * t84);
+        let t87 = p.m_wrist_1_link
+            * (fma(T::lit(0.10735), t27, (-T::lit(0.01634)) * (t23 * t24))
+                + fma(-T::lit(0.10735), t67, t85));
+        let t88 = p.m_wrist_1_link
+            * (fma(T::lit(0.01634), t28, t25 * t26) + fma(-T::lit(0.10735), t66, t86));
+        let t89 = fma(T::lit(0.10915), t27, fma(-T::lit(0.10915), t67, t85));
+        let t90 = fma(T::lit(0.10915), t24 * t25, fma(-T::lit(0.10915), t66, t86));
+        let t91 = fma(c_wrist_2_joint, t89, s_wrist_2_joint * t72);
+        let t92 = fma(-s_wrist_2_joint, t89, c_wrist_2_joint * t72);
+        let t93 = p.m_wrist_2_link
+            * (fma(T::lit(0.09285), t36, T::lit(0.01634) * (t32 * t33))
+                + (fma(-T::lit(0.01634), t67, (-T::lit(0.09285)) * t71) + t91));
+        let t94 = p.m_wrist_2_link
+            * (fma(-T::lit(0.01634), t37, t34 * t35) + fma(-T::lit(0.09285), t70, t92));
+        let t95 = p.m_wrist_2_link
+            * (fma(-t33, t35, (-T::lit(0.09285)) * t37)
+                + fma(T::lit(0.01634), t70, -t90));
+        let t96 = fma(T::lit(0.09465), t36, fma(-T::lit(0.09465), t71, t91));
+        let t97 = fma(T::lit(0.09465), t33 * t34, fma(-T::lit(0.09465), t70, t92));
+        let t98 = fma(-T::lit(0.09465), t33 * t33, (-T::lit(0.09465)) * t37) - t90;
+        let t99 = fma(-s_wrist_3_joint, t98, c_wrist_3_joint * t96);
+        let t100 = fma(c_wrist_3_joint, t98, s_wrist_3_joint * t96);
+        let t101 = p.m_wrist_3_link
+            * fma(T::lit(0.081141), t44, fma(-T::lit(0.081141), t74, t99));
+        let t102 = p.m_wrist_3_link
+            * fma(-T::lit(0.081141), t45, fma(-T::lit(0.081141), t73, -t100));
+        let t103 = fma(T::lit(0.0823), t44, fma(-T::lit(0.0823), t74, t99));
+        let t104 = fma(-T::lit(0.0823), t45, fma(-T::lit(0.0823), t73, -t100));
+        let t105 = fma(-T::lit(0.0823), t47, (-T::lit(0.0823)) * t46) + t97;
+        let t106 = p.m_ft_sensor
+            * fma(T::lit(0.017), t44, fma(-T::lit(0.017), t74, t103));
+        let t107 = p.m_ft_sensor
+            * fma(-T::lit(0.017), t45, fma(-T::lit(0.017), t73, t104));
+        let t108 = fma(T::lit(0.0375), t44, fma(-T::lit(0.0375), t74, t103));
+        let t109 = fma(-T::lit(0.0375), t45, fma(-T::lit(0.0375), t73, t104));
+        let t110 = p.m_tool
+            * (fma(-T::lit(0.003), t71, (-T::lit(0.06)) * t76)
+                + fma(
+                    T::lit(0.7071067811865476),
+                    t109,
+                    T::lit(0.7071067811865476) * t108,
+                ) - fma(t43, t57, t55 * t58));
+        let t111 = p.m_tool
+            * (fma(-t54, t58, t43 * t56)
+                + (fma(-T::lit(0.06), t75, (-T::lit(0.004)) * t71)
+                    + fma(
+                        -T::lit(0.7071067811865476),
+                        t108,
+                        T::lit(0.7071067811865476) * t109,
+                    )));
+        let t112 = p.m_tool
+            * (fma(t55, t56, t54 * t57)
+                + (fma(T::lit(0.004), t76, (-T::lit(0.003)) * t75)
+                    + (fma(-T::lit(0.0375), t47, (-T::lit(0.0375)) * t46) + t105)));
+        let t113 = fma(-p.ixz_tool, t71, fma(-p.ixy_tool, t76, p.ixx_tool * t75))
+            - fma(t43, t60, t55 * t61)
+            + fma(-T::lit(0.06), t111, (-T::lit(0.003)) * t112);
+        let t114 = fma(-t54, t61, t43 * t59)
+            + fma(-p.iyz_tool, t71, fma(-p.iyy_tool, t76, p.ixy_tool * t75))
+            + fma(-T::lit(0.004), t112, T::lit(0.06) * t110);
+        let t115 = fma(
+            -T::lit(0.7071067811865476),
+            t111,
+            T::lit(0.7071067811865476) * t110,
+        );
+        let t116 = fma(
+            T::lit(0.7071067811865476),
+            t111,
+            T::lit(0.7071067811865476) * t110,
+        );
+        let t117 = t106 + t115;
+        let t118 = t107 + t116;
+        let t119 = t101 + t117;
+        let t120 = t102 + t118;
+        let t121 = fma(
+            p.m_wrist_3_link,
+            fma(-T::lit(0.081141), t47, (-T::lit(0.081141)) * t46) + t97,
+            fma(
+                p.m_ft_sensor,
+                fma(-T::lit(0.017), t47, (-T::lit(0.017)) * t46) + t105,
+                t112,
+            ),
+        );
+        let t122 = fma(
+            -T::lit(0.081141), t102,
+            fma(
+                -p.ixz_wrist_3_link, t71,
+                fma(-p.ixy_wrist_3_link, t74, p.ixx_wrist_3_link * t73),
+            ) - fma(t43, t49, t42 * t50),
+        )
+            + fma(
+                -T::lit(0.0823), t118,
+                fma(
+                    -T::lit(0.017), t107,
+                    fma(
+                        -p.ixz_ft_sensor, t71,
+                        fma(-p.ixy_ft_sensor, t74, p.ixx_ft_sensor * t73),
+                    ) - fma(t43, t52, t42 * t53),
+                )
+                    + fma(
+                        -T::lit(0.0375), t116,
+                        fma(
+                            -T::lit(0.7071067811865476),
+                            t114,
+                            T::lit(0.7071067811865476) * t113,
+                        ),
+                    ),
+            );
+        let t123 = fma(
+            T::lit(0.081141), t101,
+            fma(-t41, t50, t43 * t48)
+                + fma(
+                    -p.iyz_wrist_3_link, t71,
+                    fma(-p.iyy_wrist_3_link, t74, p.ixy_wrist_3_link * t73),
+                ),
+        )
+            + fma(
+                T::lit(0.0823), t117,
+                fma(
+                    T::lit(0.017), t106,
+                    fma(-t41, t53, t43 * t51)
+                        + fma(
+                            -p.iyz_ft_sensor, t71,
+                            fma(-p.iyy_ft_sensor, t74, p.ixy_ft_sensor * t73),
+                        ),
+                )
+                    + fma(
+                        T::lit(0.0375), t115,
+                        fma(
+                            T::lit(0.7071067811865476),
+                            t114,
+                            T::lit(0.7071067811865476) * t113,
+                        ),
+                    ),
+            );
+        let t124 = fma(t42, t48, t41 * t49)
+            + fma(
+                -p.izz_wrist_3_link, t71,
+                fma(-p.iyz_wrist_3_link, t74, p.ixz_wrist_3_link * t73),
+            )
+            + (fma(t42, t51, t41 * t52)
+                + fma(
+                    -p.izz_ft_sensor, t71,
+                    fma(-p.iyz_ft_sensor, t74, p.ixz_ft_sensor * t73),
+                )
+                + (fma(t55, t59, t54 * t60)
+                    + fma(-p.izz_tool, t71, fma(-p.iyz_tool, t76, p.ixz_tool * t75))
+                    + fma(T::lit(0.003), t110, T::lit(0.004) * t111)));
+        let t125 = fma(-s_wrist_3_joint, t120, c_wrist_3_joint * t119);
+        let t126 = t93 + t125;
+        [
+            s_shoulder_lift_joint, s_elbow_joint, s_wrist_1_joint, s_wrist_2_joint, s_wrist_3_joint,
+            c_shoulder_lift_joint, c_elbow_joint, c_wrist_1_joint, c_wrist_2_joint, c_wrist_3_joint,
+            t0, t1, t2, t3, t4, t6, t7, t9, t10, t11, t12, t13, t14, t20, t21, t22, t23, t24, t25,
+            t29, t30, t31, t32, t33, t34, t38, t39, t40, t62, t63, t65, t66, t67, t69, t70, t71,
+            t77, t81, t82, t87, t88, t93, t94, t95, t119, t120, t121, t122, t123, t124, t125, t126,
+        ]
+    };
+    let [t131, t133, t134, t135, t138, t139, t140, t141, t142, t173, t174, t175, t177,
+    t182, t183, t184, t185, t196, t197, t198, t205, t206, t218, t219, t225, t226, t227,
+    t232, t235, t237, t238, t241, t242, t243, t244, t245, t246, t247, t248, t249, t250,
+    t251, t252, t253, t254] = {
+        let t127 = t94 + t121;
+        let t128 = t95 - fma(c_wrist_3_joint, t120, s_wrist_3_joint * t119);
+        let t129 = fma(-t34, t39, t33 * t40)
+            + fma(
+                -p.ixy_wrist_2_link, t67,
+                fma(-p.ixz_wrist_2_link, t71, p.ixx_wrist_2_link * t70),
+            ) + fma(-T::lit(0.09285), t94, T::lit(0.01634) * t95)
+            + fma(
+                -T::lit(0.09465), t121,
+                fma(-s_wrist_3_joint, t123, c_wrist_3_joint * t122),
+            );
+        let t130 = fma(
+            T::lit(0.09285), t93,
+            fma(-t32, t40, t34 * t38)
+                + fma(
+                    -p.iyz_wrist_2_link, t67,
+                    fma(-p.izz_wrist_2_link, t71, p.ixz_wrist_2_link * t70),
+                ),
+        ) + fma(T::lit(0.09465), t125, t124);
+        let t131 = fma(
+            -T::lit(0.01634), t93,
+            fma(-t33, t38, t32 * t39)
+                + fma(
+                    p.iyy_wrist_2_link, t67,
+                    fma(-p.ixy_wrist_2_link, t70, p.iyz_wrist_2_link * t71),
+                ),
+        ) - fma(c_wrist_3_joint, t123, s_wrist_3_joint * t122);
+        let t132 = fma(-s_wrist_2_joint, t127, c_wrist_2_joint * t126);
+        let t133 = t87 + t132;
+        let t134 = t88 - t128;
+        let t135 = t69 + fma(c_wrist_2_joint, t127, s_wrist_2_joint * t126);
+        let t136 = fma(-t25, t30, t24 * t31)
+            + fma(p.ixz_wrist_1_link, t67, p.ixx_wrist_1_link * t66)
+            + fma(-T::lit(0.10735), t88, (-T::lit(0.01634)) * t69)
+            + fma(
+                T::lit(0.10915), t128,
+                fma(-s_wrist_2_joint, t130, c_wrist_2_joint * t129),
+            );
+        let t137 = fma(
+            T::lit(0.10735), t87,
+            fma(-t23, t31, t25 * t29)
+                - fma(p.izz_wrist_1_link, t67, p.ixz_wrist_1_link * t66),
+        ) + fma(T::lit(0.10915), t132, -t131);
+        let t138 = fma(
+            T::lit(0.01634), t87,
+            fma(-t24, t29, t23 * t30)
+                + fma(p.iyz_wrist_1_link, t67, p.ixy_wrist_1_link * t66),
+        ) + fma(c_wrist_2_joint, t130, s_wrist_2_joint * t129);
+        let t139 = fma(c_wrist_1_joint, t134, s_wrist_1_joint * t133);
+        let t140 = fma(
+            -T::lit(0.0265), t82,
+            fma(-t14, t21, t13 * t22)
+                + fma(-p.iyz_forearm_link, t63, p.izz_forearm_link * t62),
+        ) + fma(-s_wrist_1_joint, t137, c_wrist_1_joint * t136);
+        let t141 = fma(-t12, t22, t14 * t20)
+            + fma(-p.iyy_forearm_link, t63, p.iyz_forearm_link * t62)
+            + fma(T::lit(0.0265), t81, T::lit(0.24225) * t65)
+            + fma(
+                T::lit(0.39225), t135,
+                fma(c_wrist_1_joint, t137, s_wrist_1_joint * t136),
+            );
+        let t142 = fma(
+            -T::lit(0.24225), t82,
+            fma(-t13, t20, t12 * t21)
+                + fma(-p.ixz_forearm_link, t62, p.ixy_forearm_link * t63),
+        ) + fma(-T::lit(0.39225), t139, t138);
+        let t143 = T::lit(0.006583861881) * p.m_wrist_3_link;
+        let t144 = T::lit(0.000289) * p.m_ft_sensor;
+        let t145 = fma(T::lit(0.003609), p.m_tool, p.ixx_tool);
+        let t146 = fma(T::lit(0.000012), p.m_tool, p.ixy_tool);
+        let t147 = fma(-T::lit(0.00024), p.m_tool, p.ixz_tool);
+        let t148 = fma(T::lit(0.003616), p.m_tool, p.iyy_tool);
+        let t149 = fma(T::lit(0.00018), p.m_tool, p.iyz_tool);
+        let t150 = T::lit(0.7071067811865476) * p.m_tool;
+        let t151 = T::lit(0.7071067811865476) * p.m_tool;
+        let t152 = fma(T::lit(0.003), t151, T::lit(0.004) * t150);
+        let t153 = fma(-T::lit(0.003), t150, T::lit(0.004) * t151);
+        let t154 = T::lit(0.7071067811865476) * t146;
+        let t155 = T::lit(0.7071067811865476) * t146;
+        let t156 = fma(T::lit(0.7071067811865476), t145, t155);
+        let t157 = fma(T::lit(0.7071067811865476), t148, t154);
+        let t158 = T::lit(0.00225) * p.m_tool;
+        let t159 = T::lit(0.0045) * p.m_tool;
+        let t160 = T::lit(0.00140625) * p.m_tool;
+        let t161 = p.m_ft_sensor + p.m_tool;
+        let t162 = fma(
+            T::lit(0.017), p.m_ft_sensor,
+            fma(T::lit(0.0375), p.m_tool, T::lit(0.06) * p.m_tool),
+        );
+        let t163 = T::lit(0.0823) * t162;
+        let t164 = T::lit(0.1646) * t162;
+        let t165 = T::lit(0.00677329) * t161;
+        let t166 = p.m_wrist_3_link + t161;
+        let t167 = fma(
+            T::lit(0.081141), p.m_wrist_3_link,
+            fma(T::lit(0.0823), t161, t162),
+        );
+        let t168 = p.ixx_wrist_3_link + t143
+            + (p.ixx_ft_sensor + t144
+                + (fma(
+                    -T::lit(0.7071067811865476),
+                    fma(-T::lit(0.7071067811865476), t148, t155),
+                    T::lit(0.7071067811865476)
+                        * fma(T::lit(0.7071067811865476), t145, -t154),
+                ) + t159 + t160) + t164 + t165);
+        let t169 = p.ixy_wrist_3_link
+            + (p.ixy_ft_sensor
+                + fma(
+                    -T::lit(0.7071067811865476),
+                    t157,
+                    T::lit(0.7071067811865476) * t156,
+                ));
+        let t170 = p.ixz_wrist_3_link
+            + fma(
+                -T::lit(0.0823), t152,
+                p.ixz_ft_sensor
+                    + fma(
+                        -T::lit(0.0375), t152,
+                        fma(
+                            -T::lit(0.7071067811865476),
+                            t149,
+                            T::lit(0.7071067811865476) * t147,
+                        ),
+                    ),
+            );
+        let t171 = p.iyy_wrist_3_link + t143
+            + (t165
+                + (p.iyy_ft_sensor + t144
+                    + (t160
+                        + (fma(
+                            T::lit(0.7071067811865476),
+                            t157,
+                            T::lit(0.7071067811865476) * t156,
+                        ) + t159)) + t164));
+        let t172 = p.iyz_wrist_3_link
+            + fma(
+                -T::lit(0.0823), t153,
+                p.iyz_ft_sensor
+                    + fma(
+                        -T::lit(0.0375), t153,
+                        fma(
+                            T::lit(0.7071067811865476),
+                            t149,
+                            T::lit(0.7071067811865476) * t147,
+                        ),
+                    ),
+            );
+        let t173 = p.izz_wrist_3_link
+            + (t164
+                + (p.izz_ft_sensor
+                    + (t159
+                        + (fma(T::lit(0.000025), p.m_tool, p.izz_tool) - (t158 + t158)))
+                    - (t163 + t163)));
+        let t174 = c_wrist_3_joint * t152;
+        let t175 = s_wrist_3_joint * t153;
+        let t176 = t174 - t175;
+        let t177 = fma(c_wrist_3_joint, t153, s_wrist_3_joint * t152);
+        let t178 = s_wrist_3_joint * t169;
+        let t179 = c_wrist_3_joint * t169;
+        let t180 = fma(s_wrist_3_joint, t168, t179);
+        let t181 = fma(c_wrist_3_joint, t171, t178);
+        let t182 = fma(-s_wrist_3_joint, t172, c_wrist_3_joint * t170);
+        let t183 = fma(c_wrist_3_joint, t172, s_wrist_3_joint * t170);
+        let t184 = -t183;
+        let t185 = (-T::lit(0.09465)) * t177;
+        let t186 = (-T::lit(0.1893)) * t177;
+        let t187 = T::lit(0.0089586225) * t166;
+        let t188 = p.m_wrist_2_link + t166;
+        let t189 = fma(T::lit(0.01634), p.m_wrist_2_link, t167);
+        let t190 = fma(
+            T::lit(0.09285), p.m_wrist_2_link,
+            fma(T::lit(0.09465), t166, -t177),
+        );
+        let t191 = fma(T::lit(0.0088881181), p.m_wrist_2_link, p.ixx_wrist_2_link)
+            + (fma(
+                -s_wrist_3_joint,
+                fma(-s_wrist_3_joint, t171, t179),
+                c_wrist_3_joint * fma(c_wrist_3_joint, t168, -t178),
+            ) + t186 + t187);
+        let t192 = p.ixz_wrist_2_link + t182;
+        let t193 = fma(
+            -T::lit(0.09465), t176,
+            fma(-c_wrist_3_joint, t180, s_wrist_3_joint * t181),
+        ) - p.ixy_wrist_2_link;
+        let t194 = fma(T::lit(0.0086211225), p.m_wrist_2_link, p.izz_wrist_2_link)
+            + (t187 + (t173 + t186));
+        let t195 = fma(-T::lit(0.001517169), p.m_wrist_2_link, -p.iyz_wrist_2_link)
+            + fma(-T::lit(0.09465), t167, -t183);
+        let t196 = fma(T::lit(0.0002669956), p.m_wrist_2_link, p.iyy_wrist_2_link)
+            + (t186
+                + (fma(c_wrist_3_joint, t181, s_wrist_3_joint * t180) - (t185 + t185)));
+        let t197 = fma(-s_wrist_2_joint, t189, c_wrist_2_joint * t176);
+        let t198 = fma(c_wrist_2_joint, t189, s_wrist_2_joint * t176);
+        let t199 = s_wrist_2_joint * t192;
+        let t200 = c_wrist_2_joint * t192;
+        let t201 = fma(s_wrist_2_joint, t191, t200);
+        let t202 = fma(c_wrist_2_joint, t194, t199);
+        let t203 = c_wrist_2_joint * t193;
+        let t204 = s_wrist_2_joint * t195;
+        let t205 = t203 - t204;
+        let t206 = fma(c_wrist_2_joint, t195, s_wrist_2_joint * t193);
+        let t207 = T::lit(0.10915) * t198;
+        let t208 = T::lit(0.2183) * t198;
+        let t209 = T::lit(0.0119137225) * t188;
+        let t210 = p.m_wrist_1_link + t188;
+        let t211 = fma(-T::lit(0.01634), p.m_wrist_1_link, -t190);
+        let t212 = fma(
+            T::lit(0.10735), p.m_wrist_1_link,
+            fma(T::lit(0.10915), t188, t198),
+        );
+        let t213 = fma(T::lit(0.0117910181), p.m_wrist_1_link, p.ixx_wrist_1_link)
+            + (fma(
+                -s_wrist_2_joint,
+                fma(-s_wrist_2_joint, t194, t200),
+                c_wrist_2_joint * fma(c_wrist_2_joint, t191, -t199),
+            ) + t208 + t209);
+        let t214 = t204 - t203 - p.ixz_wrist_1_link;
+        let t215 = p.ixy_wrist_1_link
+            + fma(
+                -T::lit(0.10915), t197,
+                fma(-s_wrist_2_joint, t202, c_wrist_2_joint * t201),
+            );
+        let t216 = fma(T::lit(0.0115240225), p.m_wrist_1_link, p.izz_wrist_1_link)
+            + (t209 + (t196 + t208));
+        let t217 = fma(T::lit(0.001754099), p.m_wrist_1_link, -p.iyz_wrist_1_link)
+            + fma(T::lit(0.10915), t190, -t206);
+        let t218 = fma(T::lit(0.0002669956), p.m_wrist_1_link, p.iyy_wrist_1_link)
+            + (t208
+                + (fma(c_wrist_2_joint, t202, s_wrist_2_joint * t201) - (t207 + t207)));
+        let t219 = fma(-s_wrist_1_joint, t211, c_wrist_1_joint * t197);
+        let t220 = fma(c_wrist_1_joint, t211, s_wrist_1_joint * t197);
+        let t221 = s_wrist_1_joint * t214;
+        let t222 = c_wrist_1_joint * t214;
+        let t223 = fma(s_wrist_1_joint, t213, t222);
+        let t224 = fma(c_wrist_1_joint, t216, t221);
+        let t225 = fma(-s_wrist_1_joint, t217, c_wrist_1_joint * t215);
+        let t226 = fma(c_wrist_1_joint, t217, s_wrist_1_joint * t215);
+        let t227 = (-T::lit(0.39225)) * t219;
+        let t228 = (-T::lit(0.7845)) * t219;
+        let t229 = T::lit(0.1538600625) * t210;
+        let t230 = p.m_forearm_link + t210;
+        let t231 = fma(
+            -T::lit(0.24225), p.m_forearm_link,
+            fma(-T::lit(0.39225), t210, t219),
+        );
+        let t232 = fma(T::lit(0.00070225), p.m_forearm_link, p.izz_forearm_link)
+            + (fma(
+                -s_wrist_1_joint,
+                fma(-s_wrist_1_joint, t216, t222),
+                c_wrist_1_joint * fma(c_wrist_1_joint, t213, -t221),
+            ) - (t227 + t227) + t228);
+        let t233 = p.iyz_forearm_link
+            + fma(
+                T::lit(0.39225), t220,
+                fma(-s_wrist_1_joint, t224, c_wrist_1_joint * t223),
+            );
+        let t234 = fma(T::lit(0.006419625), p.m_forearm_link, -p.ixz_forearm_link)
+            + fma(T::lit(0.39225), t212, t225);
+        let t235 = fma(T::lit(0.0593873125), p.m_forearm_link, p.iyy_forearm_link)
+            + (fma(c_wrist_1_joint, t224, s_wrist_1_joint * t223) + t228 + t229);
+        let t236 = t226 - p.ixy_forearm_link;
+        let t237 = fma(T::lit(0.0586850625), p.m_forearm_link, p.ixx_forearm_link)
+            + (t229 + (t218 + t228));
+        let t238 = s_elbow_joint * t220;
+        let t239 = fma(c_elbow_joint, t231, -t238);
+        let t240 = fma(c_elbow_joint, t220, s_elbow_joint * t231);
+        let t241 = s_elbow_joint * t233;
+        let t242 = c_elbow_joint * t233;
+        let t243 = fma(s_elbow_joint, t232, t242);
+        let t244 = fma(c_elbow_joint, t235, t241);
+        let t245 = fma(-s_elbow_joint, t236, c_elbow_joint * t234);
+        let t246 = fma(c_elbow_joint, t236, s_elbow_joint * t234);
+        let t247 = (-T::lit(0.425)) * t239;
+        let t248 = (-T::lit(0.85)) * t239;
+        let t249 = T::lit(0.180625) * t230;
+        let t250 = p.iyz_upper_arm_link
+            + fma(T::lit(0.425), t240, fma(-s_elbow_joint, t244, c_elbow_joint * t243));
+        let t251 = fma(
+            c_shoulder_lift_joint, t240,
+            s_shoulder_lift_joint
+                * fma(
+                    -T::lit(0.2125), p.m_upper_arm_link,
+                    fma(-T::lit(0.425), t230, t239),
+                ),
+        );
+        let t252 = fma(
+            c_shoulder_lift_joint,
+            t246 - p.ixy_upper_arm_link,
+            s_shoulder_lift_joint
+                * (fma(T::lit(0.024089), p.m_upper_arm_link, -p.ixz_upper_arm_link)
+                    + fma(
+                        T::lit(0.425),
+                        fma(T::lit(0.0265), p.m_forearm_link, t212),
+                        t245,
+                    )),
+        );
+        let t253 = T::lit(0.089159) * t251;
+        let t254 = t237 + t247;
+        [
+            t131, t133, t134, t135, t138, t139, t140, t141, t142, t173, t174, t175, t177, t182,
+            t183, t184, t185, t196, t197, t198, t205, t206, t218, t219, t225, t226, t227, t232,
+            t235, t237, t238, t241, t242, t243, t244, t245, t246, t247, t248, t249, t250, t251,
+            t252, t253, t254,
+        ]
+    };
+    let [t255, t256, t257, t258, t263, t264, t265, t270, t276, t277, t278] = {
+        let t255 = fma(c_shoulder_lift_joint, t246, s_shoulder_lift_joint * t245);
+        let t256 = t218 + t227;
+        let t257 = fma(-T::lit(0.425), fma(c_elbow_joint, t219, -t238), t256);
+        let t258 = fma(
+            c_shoulder_lift_joint,
+            fma(c_elbow_joint, t226, s_elbow_joint * t225),
+            s_shoulder_lift_joint * fma(-s_elbow_joint, t226, c_elbow_joint * t225),
+        );
+        let t259 = fma(-T::lit(0.10915), t198, -t196);
+        let t260 = s_wrist_1_joint * t198;
+        let t261 = fma(-s_wrist_1_joint, t259, c_wrist_1_joint * t205);
+        let t262 = fma(
+            T::lit(0.39225), t197,
+            fma(c_wrist_1_joint, t259, s_wrist_1_joint * t205),
+        );
+        let t263 = fma(T::lit(0.39225), t260, t206);
+        let t264 = fma(
+            T::lit(0.425),
+            fma(c_elbow_joint, t260, s_elbow_joint * (c_wrist_1_joint * t198)),
+            t263,
+        );
+        let t265 = fma(
+            c_shoulder_lift_joint,
+            fma(T::lit(0.425), t197, fma(c_elbow_joint, t262, s_elbow_joint * t261)),
+            s_shoulder_lift_joint * fma(-s_elbow_joint, t262, c_elbow_joint * t261),
+        );
+        let t266 = t175 - t174;
+        let t267 = t173 + t185;
+        let t268 = c_wrist_2_joint * t177;
+        let t269 = s_wrist_2_joint * t177;
+        let t270 = fma(c_wrist_2_joint, t267, s_wrist_2_joint * t182);
+        let t271 = fma(
+            T::lit(0.10915), t266,
+            fma(-s_wrist_2_joint, t267, c_wrist_2_joint * t182),
+        );
+        let t272 = fma(-T::lit(0.10915), t268, t183);
+        let t273 = fma(c_wrist_1_joint, t266, s_wrist_1_joint * t268);
+        let t274 = fma(-s_wrist_1_joint, t272, c_wrist_1_joint * t271);
+        let t275 = fma(
+            -T::lit(0.39225), t269,
+            fma(c_wrist_1_joint, t272, s_wrist_1_joint * t271),
+        );
+        let t276 = fma(T::lit(0.39225), t273, t270);
+        let t277 = fma(
+            -T::lit(0.425),
+            fma(
+                -c_elbow_joint, t273,
+                s_elbow_joint * fma(-c_wrist_1_joint, t268, s_wrist_1_joint * t266),
+            ),
+            t276,
+        );
+        let t278 = fma(
+            c_shoulder_lift_joint,
+            fma(-T::lit(0.425), t269, fma(c_elbow_joint, t275, s_elbow_joint * t274)),
+            s_shoulder_lift_joint * fma(-s_elbow_joint, t275, c_elbow_joint * t274),
+        );
+        [t255, t256, t257, t258, t263, t264, t265, t270, t276, t277, t278]
+    };
+    (
+        nalgebra::SMatrix::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    fma(T::lit(0.0000037249), p.m_shoulder_link, p.iyy_shoulder_link)
+                        + fma(
+                            T::lit(0.178318), t251,
+                            fma(
+                                c_shoulder_lift_joint,
+                                fma(
+                                    c_shoulder_lift_joint,
+                                    fma(
+                                        T::lit(0.0580067396), p.m_upper_arm_link,
+                                        p.iyy_upper_arm_link,
+                                    )
+                                        + (fma(c_elbow_joint, t244, s_elbow_joint * t243) + t248
+                                            + t249),
+                                    s_shoulder_lift_joint * t250,
+                                ),
+                                s_shoulder_lift_joint
+                                    * fma(
+                                        c_shoulder_lift_joint, t250,
+                                        s_shoulder_lift_joint
+                                            * (fma(
+                                                T::lit(0.0128504896), p.m_upper_arm_link,
+                                                p.izz_upper_arm_link,
+                                            )
+                                                + (fma(
+                                                    -s_elbow_joint,
+                                                    fma(-s_elbow_joint, t235, t242),
+                                                    c_elbow_joint * fma(c_elbow_joint, t232, -t241),
+                                                ) - (t247 + t247) + t248)),
+                                    ),
+                            ) - (t253 + t253),
+                        ),
+                    t252, t255, t258, t265, t278,
+                ],
+                [
+                    t252,
+                    fma(T::lit(0.04515625), p.m_upper_arm_link, p.ixx_upper_arm_link)
+                        + (t249 + (t237 + t248)),
+                    t254, t257, t264, t277,
+                ],
+                [t255, t254, t237, t256, t263, t276],
+                [t258, t257, t256, t218, t206, t270],
+                [t265, t264, t263, t206, t196, t184],
+                [t278, t277, t276, t270, t184, t173],
+            ]),
+        ),
+        nalgebra::SVector::from_data(
+            nalgebra::ArrayStorage([
+                [
+                    fma(
+                        c_shoulder_lift_joint,
+                        fma(-t0, t11, dshoulder_lift_joint * t9)
+                            + fma(-p.iyy_upper_arm_link, t3, p.iyz_upper_arm_link * t2)
+                            + fma(
+                                T::lit(0.11336),
+                                p.m_upper_arm_link
+                                    * (fma(-dshoulder_lift_joint, t6, T::lit(0.2125) * t7)
+                                        + fma(-T::lit(0.11336), t3, t4)),
+                                T::lit(0.2125)
+                                    * (p.m_upper_arm_link
+                                        * fma(
+                                            -T::lit(0.2125), t3,
+                                            fma(-T::lit(0.11336), t7, t0 * t6),
+                                        )),
+                            )
+                            + fma(
+                                T::lit(0.425),
+                                t65 + t135,
+                                fma(c_elbow_joint, t141, s_elbow_joint * t140),
+                            ),
+                        s_shoulder_lift_joint
+                            * (fma(
+                                -T::lit(0.11336), t77,
+                                fma(-dshoulder_lift_joint, t10, t1 * t11)
+                                    + fma(-p.iyz_upper_arm_link, t3, p.izz_upper_arm_link * t2),
+                            ) + fma(-s_elbow_joint, t141, c_elbow_joint * t140)),
+                    ),
+                    fma(
+                        -T::lit(0.2125), t77,
+                        fma(-t1, t9, t0 * t10)
+                            + fma(-p.ixz_upper_arm_link, t2, p.ixy_upper_arm_link * t3),
+                    )
+                        + fma(
+                            -T::lit(0.425),
+                            fma(
+                                c_elbow_joint,
+                                t82 + t139,
+                                s_elbow_joint
+                                    * (t81
+                                        + fma(-s_wrist_1_joint, t134, c_wrist_1_joint * t133)),
+                            ),
+                            t142,
+                        ),
+                    t142, t138, t131, t124,
+                ],
+            ]),
+        ),
+    )
+}
 /// The stacked coupling matrix C(q) = ∂u/∂q̇ of all bodies, in body order (Eq. 3 and 7).
 ///
 /// Cost: 221 additions, 297 multiplications, 0 divisions, 6 sin_cos calls (524 operations). Built from the structured form.
@@ -11329,7 +12161,7 @@ pub fn forward_dynamics<T: crate::Real>(
 /// The operation count of every straight-line function (additions, multiplications, divisions and
 /// sin_cos calls after common-subexpression elimination), as in each function's documentation, and how
 /// many of those operations are sin_cos calls (each gives a sine and a cosine).
-pub const OPERATION_COUNTS: [(&str, usize, usize); 23] = [
+pub const OPERATION_COUNTS: [(&str, usize, usize); 24] = [
     ("mass_matrix", 486, 5),
     ("gravity", 101, 5),
     ("input_matrix", 0, 0),
@@ -11338,6 +12170,7 @@ pub const OPERATION_COUNTS: [(&str, usize, usize); 23] = [
     ("inverse_dynamics", 859, 5),
     ("mass_matrix_bias_gravity", 1326, 5),
     ("mass_matrix_and_rhs", 1300, 5),
+    ("mass_matrix_and_nonlinear_effects", 1294, 5),
     ("coupling_matrix", 524, 6),
     ("kinetic_energy", 700, 6),
     ("potential_energy", 84, 5),
