@@ -437,13 +437,13 @@ def main():
     short_table = ["| " + " | ".join(short_head) + " |", "|" + "|".join("---:" for _ in short_head) + "|"]
     for n, r in results.items():
         one = r.get("ours_short", {}).get("mass_matrix_bias_gravity")
-        rhs = r.get("ours_short", {}).get("mass_matrix_and_nonlinear_effects")
+        nle = r.get("ours_short", {}).get("mass_matrix_and_nonlinear_effects")
         sy = r["c"].get("sympy", {}).get("fastest")
         cs = r["c"]["casadi"].get("fastest")
         pn = r["pinocchio"].get("fastest")
-        short_table.append("| " + " | ".join([str(n), fmt_ns(one), fmt_ns(rhs), fmt_ns(sy), fmt_ns(cs), fmt_ns(pn),
-                                              fmt_ratio(one, cs), fmt_ratio(rhs, cs), fmt_ratio(one, sy),
-                                              fmt_ratio(rhs, sy), fmt_ratio(one, pn), fmt_ratio(rhs, pn)]) + " |")
+        short_table.append("| " + " | ".join([str(n), fmt_ns(one), fmt_ns(nle), fmt_ns(sy), fmt_ns(cs), fmt_ns(pn),
+                                              fmt_ratio(one, cs), fmt_ratio(nle, cs), fmt_ratio(one, sy),
+                                              fmt_ratio(nle, sy), fmt_ratio(one, pn), fmt_ratio(nle, pn)]) + " |")
 
     notes = []
     for n, r in results.items():
