@@ -1061,18 +1061,23 @@ pub fn module(
                 /// For each rate, the rate of the nearest moving joint above it (the tree of the joints).
                 pub(crate) const RECURSION_ABOVE: [Option<usize>; DOF] = [#(#above),*];
             });
-            let tables = quote!(&RECURSION_PARENT, &joints, &RECURSION_BODY, &RECURSION_ABOVE);
+            // The vectors are used where `linearisation_vectors` returns them (the loops take the subtree sums in
+            // place), and the solve writes each row of the Jacobians straight into the returned matrices: moving
+            // kilobytes of arrays between locals cost `chain_12`'s `forward_dynamics_jacobians` about 5 %.
+            let tables = quote!(&RECURSION_PARENT, joints, &RECURSION_BODY, &RECURSION_ABOVE);
             let body = quote! {
                 let _ = tau;
-                let (bodies, joints) = linearisation_vectors(p, q, qd, qdd);
-                crate::recursion::linearisation(&bodies, #tables)
+                let (bodies, joints) = &mut linearisation_vectors(p, q, qd, qdd);
+                crate::recursion::linearisation(bodies, #tables)
             };
             jacobian_rows = Some(quote! {
-                let (bodies, joints) = linearisation_vectors(p, q, qd, &qdd);
+                let (bodies, joints) = &mut linearisation_vectors(p, q, qd, &qdd);
                 let mut x = [[T::zero(); 2 * DOF]; DOF];
-                crate::recursion::jacobian_rows(&bodies, #tables, &mut x);
-                factor.solve_rows(&mut x)?;
-                Ok((qdd, crate::ldl::block(&x, 0), crate::ldl::block(&x, DOF)))
+                crate::recursion::jacobian_rows(bodies, #tables, &mut x);
+                let mut out = (qdd, nalgebra::SMatrix::zeros(), nalgebra::SMatrix::zeros());
+                let (_, dq, dqd) = &mut out;
+                factor.solve_rows(&mut x, |i, row| crate::ldl::split_row(dq, dqd, i, row))?;
+                Ok(out)
             });
             along_the_tree = factor_along_the_tree(&r.above);
             let alternatives: Vec<(Form, Cost)> = lin_candidates.iter().map(|(f, prog)| (*f, prog.cost())).collect();
@@ -1109,7 +1114,7 @@ pub fn module(
                     " (`generated::tree_factor`), for q̈ (which agrees with [`forward_dynamics`]'s to rounding) and",
                     " both Jacobians. For LQR and MPC. Errors as [`forward_dynamics`].",
                 ],
-                quote!(crate::TreeFactor::new(&m, &RECURSION_ABOVE)?),
+                quote!(crate::TreeFactor::new(m, &RECURSION_ABOVE)),
             )
         } else {
             (
@@ -1118,7 +1123,7 @@ pub fn module(
                     " of M for q̈ (bit for bit [`forward_dynamics`]) and both Jacobians. For LQR and MPC. Errors as",
                     " [`forward_dynamics`].",
                 ],
-                quote!(crate::LdlFactor::new(&m)?),
+                quote!(crate::LdlFactor::new(m)),
             )
         };
         let doc = [
@@ -1127,6 +1132,8 @@ pub fn module(
         ]
         .into_iter()
         .chain(factor_doc);
+        // M, the right-hand side and the factor are read where they were returned (the factor borrowed from its
+        // `Result`), not moved into locals: each move is a copy of a kilobyte or more.
         let jacobians = jacobian_rows.unwrap_or_else(|| {
             quote! {
                 let (_, dq, dqd) = linearisation_terms(p, q, qd, &qdd, tau);
@@ -1143,9 +1150,10 @@ pub fn module(
                 (nalgebra::SVector<T, DOF>, nalgebra::SMatrix<T, DOF, DOF>, nalgebra::SMatrix<T, DOF, DOF>),
                 crate::DynamicsError,
             > {
-                let (m, rhs) = mass_matrix_and_rhs(p, q, qd, tau);
+                let (m, rhs) = &mass_matrix_and_rhs(p, q, qd, tau);
                 let factor = #factor;
-                let qdd = factor.solve(rhs)?;
+                let factor = factor.as_ref().map_err(|e| *e)?;
+                let qdd = factor.solve(*rhs)?;
                 #jacobians
             }
         });

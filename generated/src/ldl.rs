@@ -90,13 +90,18 @@ impl<T: Real, const N: usize> LdlFactor<T, N> {
     }
 
     /// Solves M x = b in place for right-hand sides held by rows (`rows[i]` is entry i of every column), leaving
-    /// the solution by rows: [`LdlFactor::solve`] without its two transposes, for a caller that builds its
-    /// right-hand sides by rows (the Jacobians of `forward_dynamics_jacobians`). The same steps in the same order,
-    /// each `acc − a b` one multiply-add ([`crate::Number::fmuladd`]`(−a, b, acc)`, rounded once where the target
-    /// fuses, and exactly `solve`'s difference where it does not); an error when the solution is not finite.
+    /// the solution by rows and handing each row to `done(i, x_i)` as it becomes final: [`LdlFactor::solve`]
+    /// without its two transposes, for a caller that builds its right-hand sides by rows and keeps the solution
+    /// where it wants it (the Jacobians of `forward_dynamics_jacobians`, [`split_row`]). The same steps in the same
+    /// order, each `acc − a b` one multiply-add ([`crate::Number::fmuladd`]`(−a, b, acc)`, rounded once where the
+    /// target fuses, and exactly `solve`'s difference where it does not); an error when the solution is not finite.
     #[inline(never)]
-    pub(crate) fn solve_rows<const C: usize>(&self, rows: &mut [[T; C]; N]) -> Result<(), DynamicsError> {
-        self.sweeps(rows, |acc, a, b| T::fmuladd(-a, b, acc), |_, _| ());
+    pub(crate) fn solve_rows<const C: usize>(
+        &self,
+        rows: &mut [[T; C]; N],
+        done: impl FnMut(usize, &[T; C]),
+    ) -> Result<(), DynamicsError> {
+        self.sweeps(rows, |acc, a, b| T::fmuladd(-a, b, acc), done);
         finite_rows(rows)
     }
 
@@ -137,19 +142,27 @@ impl<T: Real, const N: usize> LdlFactor<T, N> {
     }
 }
 
-/// The N × N block of `rows` (a solution by rows, as [`LdlFactor::solve_rows`] leaves it) whose first column is
-/// column `from`: `forward_dynamics_jacobians` solves for ∂q̈/∂q and ∂q̈/∂q̇ side by side and splits them here.
+/// Writes row `i` of a solution by rows with 2 N columns (`W`) as row i of `first` (its first N entries) and of
+/// `second` (the next N): `forward_dynamics_jacobians` solves for ∂q̈/∂q and ∂q̈/∂q̇ side by side and splits them
+/// here, as each row becomes final, straight into the matrices it returns.
 #[inline(always)]
-pub(crate) fn block<T: Real, const N: usize, const W: usize>(rows: &[[T; W]; N], from: usize) -> SMatrix<T, N, N> {
-    let mut out = SMatrix::<T, N, N>::from_element(T::zero());
-    for (i, row) in rows.iter().enumerate() {
-        for (column, &x) in out.data.0.iter_mut().zip(row.iter().skip(from)) {
-            if let Some(slot) = column.get_mut(i) {
-                *slot = x;
-            }
+pub(crate) fn split_row<T: Real, const N: usize, const W: usize>(
+    first: &mut SMatrix<T, N, N>,
+    second: &mut SMatrix<T, N, N>,
+    i: usize,
+    row: &[T; W],
+) {
+    let (a, b) = row.split_at(N.min(W));
+    for (column, &x) in first.data.0.iter_mut().zip(a) {
+        if let Some(slot) = column.get_mut(i) {
+            *slot = x;
         }
     }
-    out
+    for (column, &x) in second.data.0.iter_mut().zip(b) {
+        if let Some(slot) = column.get_mut(i) {
+            *slot = x;
+        }
+    }
 }
 
 /// The columns of `b` held by rows (row i holds entry i of every column), the layout the solves work in.
@@ -286,14 +299,21 @@ pub(crate) mod tests {
             assert_eq!(x, reference(&m, &b, false), "N = {N}, C = {C}, seed {seed}");
             // By rows, in place, with multiply-adds, and split into blocks.
             let mut rows: [[T; C]; N] = b.transpose().data.0;
-            LdlFactor::new(&m).and_then(|f| f.solve_rows(&mut rows)).expect("positive definite");
+            let (mut first, mut second) = (SMatrix::<T, N, N>::zeros(), SMatrix::<T, N, N>::zeros());
+            let mut handed = SMatrix::<T, N, C>::zeros();
+            let split = |i: usize, row: &[T; C]| {
+                super::put_row(&mut handed, i, row);
+                if C == 2 * N {
+                    super::split_row(&mut first, &mut second, i, row);
+                }
+            };
+            LdlFactor::new(&m).and_then(|f| f.solve_rows(&mut rows, split)).expect("positive definite");
             let fused = reference(&m, &b, true);
             assert_eq!(SMatrix::<T, C, N>::from_data(nalgebra::ArrayStorage(rows)).transpose(), fused, "by rows");
-            if C >= N {
-                assert_eq!(super::block::<T, N, C>(&rows, 0), fused.fixed_view::<N, N>(0, 0), "the first block");
-            }
+            assert_eq!(handed, fused, "the rows handed on");
             if C == 2 * N {
-                assert_eq!(super::block::<T, N, C>(&rows, N), fused.fixed_view::<N, N>(0, N), "the second block");
+                assert_eq!(first, fused.fixed_view::<N, N>(0, 0), "the first block");
+                assert_eq!(second, fused.fixed_view::<N, N>(0, N), "the second block");
             }
             for (solution, how) in [(x, "solve"), (fused, "solve_rows")] {
                 let residual = (m * solution - b).amax() / b.amax();
@@ -349,7 +369,11 @@ pub(crate) mod tests {
                 bb[at] = bad;
                 assert_eq!(factor.solve(bb).err(), Some(DynamicsError::NonFinite), "{bad} at {at:?}");
                 let mut rows: [[f64; 2]; 4] = bb.transpose().data.0;
-                assert_eq!(factor.solve_rows(&mut rows).err(), Some(DynamicsError::NonFinite), "{bad} at {at:?}");
+                assert_eq!(
+                    factor.solve_rows(&mut rows, |_, _| ()).err(),
+                    Some(DynamicsError::NonFinite),
+                    "{bad} at {at:?}"
+                );
             }
         }
         let mut indefinite = m;

@@ -13,6 +13,10 @@
 //! 3. per joint i and each joint j at or above it, with Q = B τ − τ_ID: ∂Q_i/∂q_j = −(α_i · Ψ̈_j + β_i · Ψ̇_j),
 //!    ∂Q_i/∂q̇_j = −(β_i · S_j + 2 α_i · Ψ̇_j), M_ij = α_i · S_j, and ∂Q_j/∂q_i = −S_j · γ_i,
 //!    ∂Q_j/∂q̇_i = −S_j · δ_i, M_ji = M_ij; zero for joints on different branches.
+//!
+//! Step 1 sums in place, in the caller's array of the bodies' terms, and steps 2 and 3 run joint by joint, so a
+//! joint's α, β, γ and δ go from registers straight to its pairs: the copies and tables these replaced cost
+//! `forward_dynamics_jacobians` more than the subtree sums themselves.
 
 use crate::Number;
 use nalgebra::SMatrix;
@@ -115,23 +119,30 @@ impl<T: Number> Subtree<T> {
     }
 }
 
-/// A joint's vectors from its subtree, in this order: α (6), β (3), γ (6) and δ (6).
-const ROW: usize = 21;
+/// A joint's vectors from its subtree, which its pairs read.
+struct Row<T> {
+    alpha: V6<T>,
+    beta: V3<T>,
+    gamma: V6<T>,
+    delta: V6<T>,
+}
 
 /// M, ∂Q/∂q and ∂Q/∂q̇ from the bodies' terms (`bodies[k]` for body k, whose parent body is `parent[k]`, a body
 /// always after its parent), the joints' vectors (`joints[i]` for rate i, the joint of body `body[i]`) and, for
-/// each rate, the rate of the nearest moving joint above it (`None` at a root).
+/// each rate, the rate of the nearest moving joint above it (`None` at a root). The subtree sums are taken in
+/// place: `bodies[k]` is left holding the sum over body k's subtree (a copy of the terms would cost more than the
+/// sums).
 pub(crate) fn linearisation<T: Number, const N: usize, const NB: usize>(
-    bodies: &[[T; BODY]; NB],
+    bodies: &mut [[T; BODY]; NB],
     parent: &[Option<usize>; NB],
     joints: &[[T; JOINT]; N],
     body: &[usize; N],
     above: &[Option<usize>; N],
 ) -> (SMatrix<T, N, N>, SMatrix<T, N, N>, SMatrix<T, N, N>) {
-    let rows = joint_rows(&subtree_sums(bodies, parent), joints, body);
+    sum_subtrees(bodies, parent);
     let mut m = SMatrix::<T, N, N>::from_element(T::lit(0.0));
     let (mut dq, mut dqd) = (m, m);
-    pairs(&rows, joints, above, true, |at, mij, by_q, by_qd| {
+    rows_and_pairs(bodies, joints, body, above, true, |at, mij, by_q, by_qd| {
         set(&mut m, at, mij);
         set(&mut dq, at, by_q);
         set(&mut dqd, at, by_qd);
@@ -142,17 +153,17 @@ pub(crate) fn linearisation<T: Number, const N: usize, const NB: usize>(
 /// ∂Q/∂q and ∂Q/∂q̇ side by side, by rows, into `out` (row i gets ∂Q_i/∂q in its first N entries and ∂Q_i/∂q̇ in
 /// the next N; `W` is 2 N), from the same arguments as [`linearisation`], without M: the right-hand sides of
 /// `forward_dynamics_jacobians`, in the layout its solve works in (`LdlFactor::solve_rows`). Entries of joints on
-/// different branches are left as they are (zero in a fresh `out`).
+/// different branches are left as they are (zero in a fresh `out`); `bodies` is left holding the subtree sums.
 pub(crate) fn jacobian_rows<T: Number, const N: usize, const NB: usize, const W: usize>(
-    bodies: &[[T; BODY]; NB],
+    bodies: &mut [[T; BODY]; NB],
     parent: &[Option<usize>; NB],
     joints: &[[T; JOINT]; N],
     body: &[usize; N],
     above: &[Option<usize>; N],
     out: &mut [[T; W]; N],
 ) {
-    let rows = joint_rows(&subtree_sums(bodies, parent), joints, body);
-    pairs(&rows, joints, above, false, |(i, j), _, by_q, by_qd| {
+    sum_subtrees(bodies, parent);
+    rows_and_pairs(bodies, joints, body, above, false, |(i, j), _, by_q, by_qd| {
         if let Some(row) = out.get_mut(i) {
             if let Some(e) = row.get_mut(j) {
                 *e = by_q;
@@ -164,86 +175,85 @@ pub(crate) fn jacobian_rows<T: Number, const N: usize, const NB: usize, const W:
     });
 }
 
-/// Step 1: each body's terms summed over its subtree, children before parents.
+/// Step 1: each body's terms summed over its subtree in place, children before parents.
 #[inline(always)]
-fn subtree_sums<T: Number, const NB: usize>(bodies: &[[T; BODY]; NB], parent: &[Option<usize>; NB]) -> [[T; BODY]; NB] {
-    let mut subtree = *bodies;
+fn sum_subtrees<T: Number, const NB: usize>(bodies: &mut [[T; BODY]; NB], parent: &[Option<usize>; NB]) {
     for k in (0..NB).rev() {
-        let (Some(pa), Some(child)) = (parent.get(k).copied().flatten(), subtree.get(k).copied()) else { continue };
-        if let Some(sum) = subtree.get_mut(pa) {
+        let (Some(pa), Some(child)) = (parent.get(k).copied().flatten(), bodies.get(k).copied()) else { continue };
+        if let Some(sum) = bodies.get_mut(pa) {
             *sum = add(sum, &child);
         }
     }
-    subtree
 }
 
-/// Step 2: each joint's α, β, γ and δ from its subtree.
+/// Steps 2 and 3, joint by joint: joint i's α, β, γ and δ from its subtree, then at once its pairs, so that they
+/// are read from registers instead of a table of every joint's (`rows_and_pairs` then leaves nothing behind but
+/// what `put` keeps).
 #[inline(always)]
-fn joint_rows<T: Number, const N: usize, const NB: usize>(
+fn rows_and_pairs<T: Number, const N: usize, const NB: usize>(
     subtree: &[[T; BODY]; NB],
     joints: &[[T; JOINT]; N],
     body: &[usize; N],
-) -> [[T; ROW]; N] {
-    let mut rows = [[T::lit(0.0); ROW]; N];
-    for (i, row) in rows.iter_mut().enumerate() {
-        let (Some(ji), Some(c)) = (joints.get(i), body.get(i).and_then(|&b| subtree.get(b))) else { continue };
-        let c = Subtree::of(c);
-        let (s, psi_d, psi_dd): (V6<T>, V6<T>, V6<T>) = (part(ji, 0), part(ji, 6), part(ji, 12));
-        let (sw, sv) = halves(&s);
-        let alpha = c.inertia(&s);
-        let beta = {
-            let t = add(&symmetric(&c.i_rate, &sw), &cross(&c.spin, &sw));
-            let u = cross(&c.momentum, &sv);
-            add(&t, &add(&u, &u))
-        };
-        let (fn_, ff) = halves(&c.force);
-        let rigid = join(add(&cross(&sw, &fn_), &cross(&sv, &ff)), cross(&sw, &ff));
-        let gamma = add(&add(&rigid, &c.inertia(&psi_dd)), &c.twice_b(&psi_d));
-        let ipd = c.inertia(&psi_d);
-        let delta = add(&c.twice_b(&s), &add(&ipd, &ipd));
-        *row = core::array::from_fn(|k| match k {
-            0..=5 => alpha[k],
-            6..=8 => beta[k - 6],
-            9..=14 => gamma[k - 9],
-            _ => delta[k - 15],
-        });
-    }
-    rows
-}
-
-/// Step 3: every pair of joints on one branch, `put((r, c), M_rc, ∂Q_r/∂q_c, ∂Q_r/∂q̇_c)` for both entries of
-/// the pair (M_rc is zero unless `with_m`); the entries of joints on different branches are left alone.
-#[inline(always)]
-fn pairs<T: Number, const N: usize>(
-    rows: &[[T; ROW]; N],
-    joints: &[[T; JOINT]; N],
     above: &[Option<usize>; N],
     with_m: bool,
     mut put: impl FnMut((usize, usize), T, T, T),
 ) {
+    for i in 0..N {
+        let (Some(ji), Some(c)) = (joints.get(i), body.get(i).and_then(|&b| subtree.get(b))) else { continue };
+        let row = joint_row(&Subtree::of(c), ji);
+        pairs(i, &row, joints, above, with_m, &mut put);
+    }
+}
+
+/// Step 2: a joint's α, β, γ and δ from its subtree `c`.
+#[inline(always)]
+fn joint_row<T: Number>(c: &Subtree<T>, ji: &[T; JOINT]) -> Row<T> {
+    let (s, psi_d, psi_dd): (V6<T>, V6<T>, V6<T>) = (part(ji, 0), part(ji, 6), part(ji, 12));
+    let (sw, sv) = halves(&s);
+    let alpha = c.inertia(&s);
+    let beta = {
+        let t = add(&symmetric(&c.i_rate, &sw), &cross(&c.spin, &sw));
+        let u = cross(&c.momentum, &sv);
+        add(&t, &add(&u, &u))
+    };
+    let (fn_, ff) = halves(&c.force);
+    let rigid = join(add(&cross(&sw, &fn_), &cross(&sv, &ff)), cross(&sw, &ff));
+    let gamma = add(&add(&rigid, &c.inertia(&psi_dd)), &c.twice_b(&psi_d));
+    let ipd = c.inertia(&psi_d);
+    let delta = add(&c.twice_b(&s), &add(&ipd, &ipd));
+    Row { alpha, beta, gamma, delta }
+}
+
+/// Step 3: joint i's pair with itself and with each joint above it, `put((r, c), M_rc, ∂Q_r/∂q_c, ∂Q_r/∂q̇_c)`
+/// for both entries of the pair (M_rc is zero unless `with_m`); the entries of joints on different branches are
+/// left alone.
+#[inline(always)]
+fn pairs<T: Number, const N: usize>(
+    i: usize,
+    row: &Row<T>,
+    joints: &[[T; JOINT]; N],
+    above: &[Option<usize>; N],
+    with_m: bool,
+    put: &mut impl FnMut((usize, usize), T, T, T),
+) {
     let zero = T::lit(0.0);
-    for (i, ri) in rows.iter().enumerate() {
-        let alpha: V6<T> = part(ri, 0);
-        let beta: V3<T> = part(ri, 6);
-        let gamma: V6<T> = part(ri, 9);
-        let delta: V6<T> = part(ri, 15);
-        let two_alpha = alpha.map(|a| a + a);
-        let mut at = Some(i);
-        while let Some(j) = at {
-            let Some(vj) = joints.get(j) else { break };
-            let s: V6<T> = part(vj, 0);
-            let psi_d: V6<T> = part(vj, 6);
-            let psi_dd: V6<T> = part(vj, 12);
-            let (s_w, psi_d_w) = (halves(&s).0, halves(&psi_d).0);
-            let mij = if with_m { dot(&alpha, &s) } else { zero };
-            let by_q = dot(&alpha, &psi_dd) + dot(&beta, &psi_d_w);
-            let by_qd = dot(&beta, &s_w) + dot(&two_alpha, &psi_d);
-            put((i, j), mij, -by_q, -by_qd);
-            if j != i {
-                put((j, i), mij, -dot(&s, &gamma), -dot(&s, &delta));
-            }
-            at = above.get(j).copied().flatten();
+    let Row { alpha, beta, gamma, delta } = row;
+    let two_alpha = alpha.map(|a| a + a);
+    let mut at = Some(i);
+    while let Some(j) = at {
+        let Some(vj) = joints.get(j) else { break };
+        let s: V6<T> = part(vj, 0);
+        let psi_d: V6<T> = part(vj, 6);
+        let psi_dd: V6<T> = part(vj, 12);
+        let (s_w, psi_d_w) = (halves(&s).0, halves(&psi_d).0);
+        let mij = if with_m { dot(alpha, &s) } else { zero };
+        let by_q = dot(alpha, &psi_dd) + dot(beta, &psi_d_w);
+        let by_qd = dot(beta, &s_w) + dot(&two_alpha, &psi_d);
+        put((i, j), mij, -by_q, -by_qd);
+        if j != i {
+            put((j, i), mij, -dot(&s, gamma), -dot(&s, delta));
         }
+        at = above.get(j).copied().flatten();
     }
 }
 
@@ -395,9 +405,9 @@ mod tests {
                 let qdd = qd.map(|x| 2.0 - x);
                 let (bodies, joints) = m::linearisation_vectors(&p, &q, &qd, &qdd);
                 let tables = (&m::RECURSION_PARENT, &m::RECURSION_BODY, &m::RECURSION_ABOVE);
-                let (_, dq, dqd) = linearisation(&bodies, tables.0, &joints, tables.1, tables.2);
+                let (_, dq, dqd) = linearisation(&mut bodies.clone(), tables.0, &joints, tables.1, tables.2);
                 let mut rows = [[0.0; 2 * m::DOF]; m::DOF];
-                jacobian_rows(&bodies, tables.0, &joints, tables.1, tables.2, &mut rows);
+                jacobian_rows(&mut bodies.clone(), tables.0, &joints, tables.1, tables.2, &mut rows);
                 for i in 0..m::DOF {
                     for j in 0..m::DOF {
                         assert_eq!(rows[i][j], dq[(i, j)], "{}: dq ({i}, {j})", stringify!($m));
@@ -423,7 +433,7 @@ mod tests {
         let mut joints = [[0.0f64; JOINT]; 2];
         joints[0][3] = 1.0; // S = (0, e_x)
         joints[1][5] = 1.0; // S = (0, e_z)
-        let (m, dq, dqd) = linearisation(&bodies, &parent, &joints, &[0, 1], &[None, None]);
+        let (m, dq, dqd) = linearisation(&mut bodies, &parent, &joints, &[0, 1], &[None, None]);
         assert_eq!(m[(0, 0)], 1.5, "the slider carries its fixed child");
         assert_eq!(m[(1, 1)], 2.0);
         assert_eq!((m[(0, 1)], dq[(0, 1)], dqd[(1, 0)]), (0.0, 0.0, 0.0));

@@ -91,11 +91,15 @@ impl<T: Real, const N: usize> TreeFactor<T, N> {
     }
 
     /// Solves M x = b in place for right-hand sides held by rows (`rows[i]` is entry i of every column), leaving
-    /// the solution by rows: [`TreeFactor::solve`] without its two transposes. An error when the solution is not
-    /// finite.
+    /// the solution by rows and handing each row to `done(i, x_i)` as it becomes final: [`TreeFactor::solve`]
+    /// without its two transposes (as `LdlFactor::solve_rows`). An error when the solution is not finite.
     #[inline(never)]
-    pub(crate) fn solve_rows<const C: usize>(&self, rows: &mut [[T; C]; N]) -> Result<(), DynamicsError> {
-        self.sweeps(rows, |_, _| ());
+    pub(crate) fn solve_rows<const C: usize>(
+        &self,
+        rows: &mut [[T; C]; N],
+        done: impl FnMut(usize, &[T; C]),
+    ) -> Result<(), DynamicsError> {
+        self.sweeps(rows, done);
         finite_rows(rows)
     }
 
@@ -186,7 +190,7 @@ mod tests {
         // By rows, in place: the same numbers bit for bit.
         let factor = TreeFactor::new(&m, &parent).expect("positive definite");
         let mut rows: [[f64; C]; N] = b.transpose().data.0;
-        factor.solve_rows(&mut rows).expect("finite");
+        factor.solve_rows(&mut rows, |_, _| ()).expect("finite");
         assert_eq!(SMatrix::<f64, C, N>::from_data(nalgebra::ArrayStorage(rows)).transpose(), x, "N = {N}: by rows");
     }
 

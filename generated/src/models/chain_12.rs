@@ -8865,9 +8865,9 @@ pub fn linearisation_terms<T: crate::Number>(
     nalgebra::SMatrix<T, DOF, DOF>,
 ) {
     let _ = tau;
-    let (bodies, joints) = linearisation_vectors(p, q, qd, qdd);
+    let (bodies, joints) = &mut linearisation_vectors(p, q, qd, qdd);
     crate::recursion::linearisation(
-        &bodies, &RECURSION_PARENT, &joints, &RECURSION_BODY, &RECURSION_ABOVE,
+        bodies, &RECURSION_PARENT, joints, &RECURSION_BODY, &RECURSION_ABOVE,
     )
 }
 /// The linearisation of the forward dynamics: the accelerations q̈ and their Jacobians ∂q̈/∂q and
@@ -8888,17 +8888,20 @@ pub fn forward_dynamics_jacobians<T: crate::Real>(
     ),
     crate::DynamicsError,
 > {
-    let (m, rhs) = mass_matrix_and_rhs(p, q, qd, tau);
-    let factor = crate::LdlFactor::new(&m)?;
-    let qdd = factor.solve(rhs)?;
-    let (bodies, joints) = linearisation_vectors(p, q, qd, &qdd);
+    let (m, rhs) = &mass_matrix_and_rhs(p, q, qd, tau);
+    let factor = crate::LdlFactor::new(m);
+    let factor = factor.as_ref().map_err(|e| *e)?;
+    let qdd = factor.solve(*rhs)?;
+    let (bodies, joints) = &mut linearisation_vectors(p, q, qd, &qdd);
     let mut x = [[T::zero(); 2 * DOF]; DOF];
     crate::recursion::jacobian_rows(
-        &bodies, &RECURSION_PARENT, &joints, &RECURSION_BODY, &RECURSION_ABOVE,
+        bodies, &RECURSION_PARENT, joints, &RECURSION_BODY, &RECURSION_ABOVE,
         &mut x,
     );
-    factor.solve_rows(&mut x)?;
-    Ok((qdd, crate::ldl::block(&x, 0), crate::ldl::block(&x, DOF)))
+    let mut out = (qdd, nalgebra::SMatrix::zeros(), nalgebra::SMatrix::zeros());
+    let (_, dq, dqd) = &mut out;
+    factor.solve_rows(&mut x, |i, row| crate::ldl::split_row(dq, dqd, i, row))?;
+    Ok(out)
 }
 /// The number of inertial parameters θ (the masses and inertias the model declares).
 pub const NTHETA: usize = 48;

@@ -696,9 +696,10 @@ pub fn forward_dynamics_jacobians<T: crate::Real>(
     ),
     crate::DynamicsError,
 > {
-    let (m, rhs) = mass_matrix_and_rhs(p, q, qd, tau);
-    let factor = crate::LdlFactor::new(&m)?;
-    let qdd = factor.solve(rhs)?;
+    let (m, rhs) = &mass_matrix_and_rhs(p, q, qd, tau);
+    let factor = crate::LdlFactor::new(m);
+    let factor = factor.as_ref().map_err(|e| *e)?;
+    let qdd = factor.solve(*rhs)?;
     let (_, dq, dqd) = linearisation_terms(p, q, qd, &qdd, tau);
     Ok((qdd, factor.solve(dq)?, factor.solve(dqd)?))
 }
