@@ -2,6 +2,8 @@
 //! `Params` struct and parameter sets, and straight-line dynamics functions, as tokens from `quote!`, with the
 //! bodies' statements as syntax trees (`ast`) that `render` splices in.
 
+use std::collections::BTreeMap;
+
 use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::{format_ident, quote};
 
@@ -153,6 +155,19 @@ pub fn expanded_program(closure: &Closure, outputs: &[Expr]) -> Program {
 
 /// Turns a program into a straight-line body: every live node used more than once is bound to a temporary.
 pub fn program_body(model: &Model, program: &Program) -> Body {
+    body_of(model, program, None)
+}
+
+/// [`program_body`] for a function that writes its outputs through references instead of returning them:
+/// output k is assigned to `destination(k)` as soon as its node is computed, so that no value waits in a
+/// register or on the stack for the end of the function (the body's `outputs` are empty). For a long program
+/// whose outputs are ready one by one, such as `linearisation_vectors`' bodies and joints, this keeps the
+/// register pressure of the values that are done out of the rest of the function.
+pub fn program_body_into(model: &Model, program: &Program, destination: &dyn Fn(usize) -> syn::Expr) -> Body {
+    body_of(model, program, Some(destination))
+}
+
+fn body_of(model: &Model, program: &Program, destination: Option<&dyn Fn(usize) -> syn::Expr>) -> Body {
     let names = Names { model };
     let uses = program.uses();
     let live = program.live();
@@ -203,6 +218,13 @@ pub fn program_body(model: &Model, program: &Program) -> Body {
     }
     let mut next_temp = 0;
     let mut emitted_angles = vec![false; program.angles.len()];
+    // Where outputs are written through references, each node's output positions.
+    let mut stored: BTreeMap<usize, Vec<usize>> = BTreeMap::new();
+    if destination.is_some() {
+        for (k, &o) in program.outputs.iter().enumerate() {
+            stored.entry(o).or_default().push(k);
+        }
+    }
     if let Some(batch) = trig::batched_angles(program, &used_angles) {
         let args: Vec<syn::Expr> = batch.iter().map(|&k| emitter.at(program.angles[k], 1)).collect();
         lets.push(trig::batch_call(&batch, args, &emitter.angle_names, &sin_used, &cos_used));
@@ -269,8 +291,20 @@ pub fn program_body(model: &Model, program: &Program) -> Body {
                 lets.push(ast::local(ast::tuple(vec![s, c]), ast::call(ast::path(&["crate", "sin_cos"]), vec![arg])));
             }
         }
+        if let (Some(destination), Some(positions)) = (destination, stored.get(&n)) {
+            for &k in positions {
+                let value = match emitter.expr(n).0 {
+                    syn::Expr::Paren(inner) => *inner.expr,
+                    value => value,
+                };
+                lets.push(ast::assign(destination(k), value));
+            }
+        }
     }
-    let outputs: Vec<syn::Expr> = program.outputs.iter().map(|&o| emitter.at(o, 1)).collect();
+    let outputs: Vec<syn::Expr> = match destination {
+        Some(_) => Vec::new(),
+        None => program.outputs.iter().map(|&o| emitter.at(o, 1)).collect(),
+    };
     // The short names are bound before the bounded scopes, which hand on only values of type T.
     let mut prelude = Vec::new();
     if emitter.uses_fma.get() {
@@ -602,12 +636,14 @@ pub fn module(
             format!("{} {built} ({}).", cost_doc(&cost), others.join(", "))
         };
         let id = format_ident!("{}", name);
+        // A function that writes its results through references returns nothing.
+        let ret = if ret.is_empty() { quote!() } else { quote!(-> #ret) };
         items.borrow_mut().extend(quote! {
             #[doc = #doc]
             #[doc = ""]
             #[doc = #cost_text]
             #[inline]
-            pub fn #id<T: crate::Number>(#args) -> #ret { #body }
+            pub fn #id<T: crate::Number>(#args) #ret { #body }
         });
         functions.borrow_mut().push(Function { name: name.to_string(), cost, form, alternatives });
     };
@@ -1035,20 +1071,49 @@ pub fn module(
         // Carpentier and Mansard's recursion: the bodies' terms and the joints' motion vectors straight-line, the
         // subtree sums, the joints' α, β, γ, δ and the pairs of joints in loops (`generated::recursion`); the
         // straight-line candidates are listed as the alternatives.
-        let vec_doc = "Carpentier and Mansard's recursion in spatial vectors of frame 0: each body's terms (m, h, I_O, f, İ_O and its momenta) and each joint's motion vectors (S, Ψ̇, Ψ̈, by rate), which `linearisation_terms` sums over subtrees and pairs (`generated::recursion`).";
-        let vec_args = quote!(#q_arg, #qd_arg, qdd: &nalgebra::SVector<T, DOF>);
+        let vec_doc = "Carpentier and Mansard's recursion in spatial vectors of frame 0: writes each body's terms (m, h, I_O, f, İ_O and its momenta) into `bodies` and each joint's motion vectors (S, Ψ̇, Ψ̈, by rate) into `joints`, which `linearisation_terms` sums over subtrees and pairs (`generated::recursion`). Each value is written as soon as it is computed.";
         let nb = Literal::usize_unsuffixed(r.parent.len());
-        let vec_ret = quote!(([[T; crate::recursion::BODY]; #nb], [[T; crate::recursion::JOINT]; DOF]));
+        let vec_args = quote!(
+            #q_arg,
+            #qd_arg,
+            qdd: &nalgebra::SVector<T, DOF>,
+            bodies: &mut [[T; crate::recursion::BODY]; #nb],
+            joints: &mut [[T; crate::recursion::JOINT]; DOF]
+        );
         let split = r.bodies.len();
         let (body_width, joint_width) = (crate::tree_derivatives::BODY, crate::tree_derivatives::JOINT);
-        let wrap = move |o: Vec<TokenStream>| {
-            let bodies = o[..split].chunks(body_width).map(|row| quote!([#(#row),*]));
-            let joints = o[split..].chunks(joint_width).map(|row| quote!([#(#row),*]));
-            quote!(([#(#bodies),*], [#(#joints),*]))
+        // The outputs, bodies then joints, are written where they are computed: held to the end of this long
+        // function and returned, they were spilled and reloaded (`program_body_into`).
+        let destination = move |k: usize| -> syn::Expr {
+            let (array, width, at) =
+                if k < split { (quote!(bodies), body_width, k) } else { (quote!(joints), joint_width, k - split) };
+            let (row, column) = (Literal::usize_unsuffixed(at / width), Literal::usize_unsuffixed(at % width));
+            syn::parse_quote!(#array[#row][#column])
         };
         let outputs: Vec<usize> = r.bodies.iter().chain(&r.joints).copied().collect();
-        let vectors = vec![(Form::Recursive, s.program(&outputs))];
-        if let Some(vector_cost) = emit_choice("linearisation_vectors", vec_doc, vec_args, vec_ret, vectors, &wrap) {
+        let program = s.program(&outputs);
+        let vectors = program_body_into(model, &program, &destination);
+        let vector_cost = vectors.cost;
+        {
+            let binds = bindings(model, &vectors.reads, &vec_args);
+            let lets = {
+                let mut bodies = bodies.borrow_mut();
+                bodies.push(vectors.lets);
+                crate::render::placeholder_statement(bodies.len() - 1)
+            };
+            let built = format!("Built from the {} form", Form::Recursive.label());
+            let what = (vector_cost, Form::Recursive, built);
+            push_function(
+                "linearisation_vectors",
+                vec_doc,
+                &vec_args,
+                quote!(),
+                quote!(#binds #lets),
+                what,
+                Vec::new(),
+            );
+        }
+        {
             let parent = r.parent.iter().map(option_tokens);
             let above = r.above.iter().map(option_tokens);
             let body_of = r.body.iter().map(|b| Literal::usize_unsuffixed(*b));
@@ -1065,13 +1130,20 @@ pub fn module(
             // place), and the solve writes each row of the Jacobians straight into the returned matrices: moving
             // kilobytes of arrays between locals cost `chain_12`'s `forward_dynamics_jacobians` about 5 %.
             let tables = quote!(&RECURSION_PARENT, joints, &RECURSION_BODY, &RECURSION_ABOVE);
+            let buffers = quote! {
+                let mut bodies = [[T::lit(0.0); crate::recursion::BODY]; #nb];
+                let mut joints = [[T::lit(0.0); crate::recursion::JOINT]; DOF];
+                let (bodies, joints) = (&mut bodies, &mut joints);
+            };
             let body = quote! {
                 let _ = tau;
-                let (bodies, joints) = &mut linearisation_vectors(p, q, qd, qdd);
+                #buffers
+                linearisation_vectors(p, q, qd, qdd, bodies, joints);
                 crate::recursion::linearisation(bodies, #tables)
             };
             jacobian_rows = Some(quote! {
-                let (bodies, joints) = &mut linearisation_vectors(p, q, qd, &qdd);
+                #buffers
+                linearisation_vectors(p, q, qd, &qdd, bodies, joints);
                 let mut x = [[T::zero(); 2 * DOF]; DOF];
                 crate::recursion::jacobian_rows(bodies, #tables, &mut x);
                 let mut out = (qdd, nalgebra::SMatrix::zeros(), nalgebra::SMatrix::zeros());

@@ -374,7 +374,9 @@ mod tests {
                 let qdd = qd.map(|x| Counted(2.0 * x.0));
                 let tau = SVector::<f64, { m::NU }>::from_fn(|i, _| 1.0 + i as f64).map(Counted);
                 take_counts();
-                let _ = m::linearisation_vectors(&p, &q, &qd, &qdd);
+                let (mut bodies, mut joints) =
+                    ([[Counted(0.0); BODY]; m::RECURSION_PARENT.len()], [[Counted(0.0); JOINT]; m::DOF]);
+                m::linearisation_vectors(&p, &q, &qd, &qdd, &mut bodies, &mut joints);
                 let [adds, muls, divs, trig, negs] = take_counts();
                 let vectors = adds + muls + divs + trig;
                 let _ = m::linearisation_terms(&p, &q, &qd, &qdd, &tau);
@@ -403,7 +405,8 @@ mod tests {
                 let q = SVector::<f64, { m::NQ }>::from_fn(|i, _| 0.3 + 0.1 * i as f64);
                 let qd = SVector::<f64, { m::DOF }>::from_fn(|i, _| 0.2 - 0.05 * i as f64);
                 let qdd = qd.map(|x| 2.0 - x);
-                let (bodies, joints) = m::linearisation_vectors(&p, &q, &qd, &qdd);
+                let (mut bodies, mut joints) = ([[0.0; BODY]; m::RECURSION_PARENT.len()], [[0.0; JOINT]; m::DOF]);
+                m::linearisation_vectors(&p, &q, &qd, &qdd, &mut bodies, &mut joints);
                 let tables = (&m::RECURSION_PARENT, &m::RECURSION_BODY, &m::RECURSION_ABOVE);
                 let (_, dq, dqd) = linearisation(&mut bodies.clone(), tables.0, &joints, tables.1, tables.2);
                 let mut rows = [[0.0; 2 * m::DOF]; m::DOF];

@@ -149,6 +149,19 @@ pub fn local(pat: Pat, init: Expr) -> Stmt {
     })
 }
 
+/// `place = value;`.
+pub fn assign(place: Expr, value: Expr) -> Stmt {
+    Stmt::Expr(
+        Expr::Assign(syn::ExprAssign {
+            attrs: Vec::new(),
+            left: Box::new(place),
+            eq_token: Default::default(),
+            right: Box::new(value),
+        }),
+        Some(Default::default()),
+    )
+}
+
 /// `{ stmts… tail }`.
 pub fn block(mut stmts: Vec<Stmt>, tail: Expr) -> Expr {
     stmts.push(Stmt::Expr(tail, None));
