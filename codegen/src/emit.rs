@@ -1083,12 +1083,25 @@ pub fn module(
         let split = r.bodies.len();
         let (body_width, joint_width) = (crate::tree_derivatives::BODY, crate::tree_derivatives::JOINT);
         // The outputs, bodies then joints, are written where they are computed: held to the end of this long
-        // function and returned, they were spilled and reloaded (`program_body_into`).
-        let destination = move |k: usize| -> syn::Expr {
-            let (array, width, at) =
-                if k < split { (quote!(bodies), body_width, k) } else { (quote!(joints), joint_width, k - split) };
-            let (row, column) = (Literal::usize_unsuffixed(at / width), Literal::usize_unsuffixed(at % width));
-            syn::parse_quote!(#array[#row][#column])
+        // function and returned, they were spilled and reloaded (`program_body_into`). Each entry is reached
+        // through a reference bound by destructuring the arrays once, as emitted code does not index.
+        let entries = |array: &str, rows: usize, width: usize| -> Vec<Vec<Ident>> {
+            (0..rows).map(|k| (0..width).map(|c| format_ident!("{array}_{k}_{c}")).collect()).collect()
+        };
+        let body_entries = entries("bodies", split / body_width, body_width);
+        let joint_entries = entries("joints", r.joints.len() / joint_width, joint_width);
+        let destination = |k: usize| -> syn::Expr {
+            let id = if k < split {
+                &body_entries[k / body_width][k % body_width]
+            } else {
+                &joint_entries[(k - split) / joint_width][(k - split) % joint_width]
+            };
+            syn::parse_quote!(*#id)
+        };
+        let unpack = {
+            let b = body_entries.iter().map(|row| quote!([#(#row),*]));
+            let j = joint_entries.iter().map(|row| quote!([#(#row),*]));
+            quote!(let [#(#b),*] = bodies; let [#(#j),*] = joints;)
         };
         let outputs: Vec<usize> = r.bodies.iter().chain(&r.joints).copied().collect();
         let program = s.program(&outputs);
@@ -1108,7 +1121,7 @@ pub fn module(
                 vec_doc,
                 &vec_args,
                 quote!(),
-                quote!(#binds #lets),
+                quote!(#binds #unpack #lets),
                 what,
                 Vec::new(),
             );

@@ -7348,6 +7348,96 @@ pub fn linearisation_vectors<T: crate::Number>(
     let [[ddq1, ddq2, ddq3, ddq4, ddq5, ddq6, ddq7, ddq8, ddq9, ddq10, ddq11, ddq12]] = qdd
         .data
         .0;
+    let [[bodies_0_0, bodies_0_1, bodies_0_2, bodies_0_3, bodies_0_4, bodies_0_5,
+    bodies_0_6, bodies_0_7, bodies_0_8, bodies_0_9, bodies_0_10, bodies_0_11,
+    bodies_0_12, bodies_0_13, bodies_0_14, bodies_0_15, bodies_0_16, bodies_0_17,
+    bodies_0_18, bodies_0_19, bodies_0_20, bodies_0_21, bodies_0_22, bodies_0_23,
+    bodies_0_24, bodies_0_25, bodies_0_26, bodies_0_27], [bodies_1_0, bodies_1_1,
+    bodies_1_2, bodies_1_3, bodies_1_4, bodies_1_5, bodies_1_6, bodies_1_7, bodies_1_8,
+    bodies_1_9, bodies_1_10, bodies_1_11, bodies_1_12, bodies_1_13, bodies_1_14,
+    bodies_1_15, bodies_1_16, bodies_1_17, bodies_1_18, bodies_1_19, bodies_1_20,
+    bodies_1_21, bodies_1_22, bodies_1_23, bodies_1_24, bodies_1_25, bodies_1_26,
+    bodies_1_27], [bodies_2_0, bodies_2_1, bodies_2_2, bodies_2_3, bodies_2_4,
+    bodies_2_5, bodies_2_6, bodies_2_7, bodies_2_8, bodies_2_9, bodies_2_10, bodies_2_11,
+    bodies_2_12, bodies_2_13, bodies_2_14, bodies_2_15, bodies_2_16, bodies_2_17,
+    bodies_2_18, bodies_2_19, bodies_2_20, bodies_2_21, bodies_2_22, bodies_2_23,
+    bodies_2_24, bodies_2_25, bodies_2_26, bodies_2_27], [bodies_3_0, bodies_3_1,
+    bodies_3_2, bodies_3_3, bodies_3_4, bodies_3_5, bodies_3_6, bodies_3_7, bodies_3_8,
+    bodies_3_9, bodies_3_10, bodies_3_11, bodies_3_12, bodies_3_13, bodies_3_14,
+    bodies_3_15, bodies_3_16, bodies_3_17, bodies_3_18, bodies_3_19, bodies_3_20,
+    bodies_3_21, bodies_3_22, bodies_3_23, bodies_3_24, bodies_3_25, bodies_3_26,
+    bodies_3_27], [bodies_4_0, bodies_4_1, bodies_4_2, bodies_4_3, bodies_4_4,
+    bodies_4_5, bodies_4_6, bodies_4_7, bodies_4_8, bodies_4_9, bodies_4_10, bodies_4_11,
+    bodies_4_12, bodies_4_13, bodies_4_14, bodies_4_15, bodies_4_16, bodies_4_17,
+    bodies_4_18, bodies_4_19, bodies_4_20, bodies_4_21, bodies_4_22, bodies_4_23,
+    bodies_4_24, bodies_4_25, bodies_4_26, bodies_4_27], [bodies_5_0, bodies_5_1,
+    bodies_5_2, bodies_5_3, bodies_5_4, bodies_5_5, bodies_5_6, bodies_5_7, bodies_5_8,
+    bodies_5_9, bodies_5_10, bodies_5_11, bodies_5_12, bodies_5_13, bodies_5_14,
+    bodies_5_15, bodies_5_16, bodies_5_17, bodies_5_18, bodies_5_19, bodies_5_20,
+    bodies_5_21, bodies_5_22, bodies_5_23, bodies_5_24, bodies_5_25, bodies_5_26,
+    bodies_5_27], [bodies_6_0, bodies_6_1, bodies_6_2, bodies_6_3, bodies_6_4,
+    bodies_6_5, bodies_6_6, bodies_6_7, bodies_6_8, bodies_6_9, bodies_6_10, bodies_6_11,
+    bodies_6_12, bodies_6_13, bodies_6_14, bodies_6_15, bodies_6_16, bodies_6_17,
+    bodies_6_18, bodies_6_19, bodies_6_20, bodies_6_21, bodies_6_22, bodies_6_23,
+    bodies_6_24, bodies_6_25, bodies_6_26, bodies_6_27], [bodies_7_0, bodies_7_1,
+    bodies_7_2, bodies_7_3, bodies_7_4, bodies_7_5, bodies_7_6, bodies_7_7, bodies_7_8,
+    bodies_7_9, bodies_7_10, bodies_7_11, bodies_7_12, bodies_7_13, bodies_7_14,
+    bodies_7_15, bodies_7_16, bodies_7_17, bodies_7_18, bodies_7_19, bodies_7_20,
+    bodies_7_21, bodies_7_22, bodies_7_23, bodies_7_24, bodies_7_25, bodies_7_26,
+    bodies_7_27], [bodies_8_0, bodies_8_1, bodies_8_2, bodies_8_3, bodies_8_4,
+    bodies_8_5, bodies_8_6, bodies_8_7, bodies_8_8, bodies_8_9, bodies_8_10, bodies_8_11,
+    bodies_8_12, bodies_8_13, bodies_8_14, bodies_8_15, bodies_8_16, bodies_8_17,
+    bodies_8_18, bodies_8_19, bodies_8_20, bodies_8_21, bodies_8_22, bodies_8_23,
+    bodies_8_24, bodies_8_25, bodies_8_26, bodies_8_27], [bodies_9_0, bodies_9_1,
+    bodies_9_2, bodies_9_3, bodies_9_4, bodies_9_5, bodies_9_6, bodies_9_7, bodies_9_8,
+    bodies_9_9, bodies_9_10, bodies_9_11, bodies_9_12, bodies_9_13, bodies_9_14,
+    bodies_9_15, bodies_9_16, bodies_9_17, bodies_9_18, bodies_9_19, bodies_9_20,
+    bodies_9_21, bodies_9_22, bodies_9_23, bodies_9_24, bodies_9_25, bodies_9_26,
+    bodies_9_27], [bodies_10_0, bodies_10_1, bodies_10_2, bodies_10_3, bodies_10_4,
+    bodies_10_5, bodies_10_6, bodies_10_7, bodies_10_8, bodies_10_9, bodies_10_10,
+    bodies_10_11, bodies_10_12, bodies_10_13, bodies_10_14, bodies_10_15, bodies_10_16,
+    bodies_10_17, bodies_10_18, bodies_10_19, bodies_10_20, bodies_10_21, bodies_10_22,
+    bodies_10_23, bodies_10_24, bodies_10_25, bodies_10_26, bodies_10_27], [bodies_11_0,
+    bodies_11_1, bodies_11_2, bodies_11_3, bodies_11_4, bodies_11_5, bodies_11_6,
+    bodies_11_7, bodies_11_8, bodies_11_9, bodies_11_10, bodies_11_11, bodies_11_12,
+    bodies_11_13, bodies_11_14, bodies_11_15, bodies_11_16, bodies_11_17, bodies_11_18,
+    bodies_11_19, bodies_11_20, bodies_11_21, bodies_11_22, bodies_11_23, bodies_11_24,
+    bodies_11_25, bodies_11_26, bodies_11_27]] = bodies;
+    let [[joints_0_0, joints_0_1, joints_0_2, joints_0_3, joints_0_4, joints_0_5,
+    joints_0_6, joints_0_7, joints_0_8, joints_0_9, joints_0_10, joints_0_11,
+    joints_0_12, joints_0_13, joints_0_14, joints_0_15, joints_0_16, joints_0_17],
+    [joints_1_0, joints_1_1, joints_1_2, joints_1_3, joints_1_4, joints_1_5, joints_1_6,
+    joints_1_7, joints_1_8, joints_1_9, joints_1_10, joints_1_11, joints_1_12,
+    joints_1_13, joints_1_14, joints_1_15, joints_1_16, joints_1_17], [joints_2_0,
+    joints_2_1, joints_2_2, joints_2_3, joints_2_4, joints_2_5, joints_2_6, joints_2_7,
+    joints_2_8, joints_2_9, joints_2_10, joints_2_11, joints_2_12, joints_2_13,
+    joints_2_14, joints_2_15, joints_2_16, joints_2_17], [joints_3_0, joints_3_1,
+    joints_3_2, joints_3_3, joints_3_4, joints_3_5, joints_3_6, joints_3_7, joints_3_8,
+    joints_3_9, joints_3_10, joints_3_11, joints_3_12, joints_3_13, joints_3_14,
+    joints_3_15, joints_3_16, joints_3_17], [joints_4_0, joints_4_1, joints_4_2,
+    joints_4_3, joints_4_4, joints_4_5, joints_4_6, joints_4_7, joints_4_8, joints_4_9,
+    joints_4_10, joints_4_11, joints_4_12, joints_4_13, joints_4_14, joints_4_15,
+    joints_4_16, joints_4_17], [joints_5_0, joints_5_1, joints_5_2, joints_5_3,
+    joints_5_4, joints_5_5, joints_5_6, joints_5_7, joints_5_8, joints_5_9, joints_5_10,
+    joints_5_11, joints_5_12, joints_5_13, joints_5_14, joints_5_15, joints_5_16,
+    joints_5_17], [joints_6_0, joints_6_1, joints_6_2, joints_6_3, joints_6_4,
+    joints_6_5, joints_6_6, joints_6_7, joints_6_8, joints_6_9, joints_6_10, joints_6_11,
+    joints_6_12, joints_6_13, joints_6_14, joints_6_15, joints_6_16, joints_6_17],
+    [joints_7_0, joints_7_1, joints_7_2, joints_7_3, joints_7_4, joints_7_5, joints_7_6,
+    joints_7_7, joints_7_8, joints_7_9, joints_7_10, joints_7_11, joints_7_12,
+    joints_7_13, joints_7_14, joints_7_15, joints_7_16, joints_7_17], [joints_8_0,
+    joints_8_1, joints_8_2, joints_8_3, joints_8_4, joints_8_5, joints_8_6, joints_8_7,
+    joints_8_8, joints_8_9, joints_8_10, joints_8_11, joints_8_12, joints_8_13,
+    joints_8_14, joints_8_15, joints_8_16, joints_8_17], [joints_9_0, joints_9_1,
+    joints_9_2, joints_9_3, joints_9_4, joints_9_5, joints_9_6, joints_9_7, joints_9_8,
+    joints_9_9, joints_9_10, joints_9_11, joints_9_12, joints_9_13, joints_9_14,
+    joints_9_15, joints_9_16, joints_9_17], [joints_10_0, joints_10_1, joints_10_2,
+    joints_10_3, joints_10_4, joints_10_5, joints_10_6, joints_10_7, joints_10_8,
+    joints_10_9, joints_10_10, joints_10_11, joints_10_12, joints_10_13, joints_10_14,
+    joints_10_15, joints_10_16, joints_10_17], [joints_11_0, joints_11_1, joints_11_2,
+    joints_11_3, joints_11_4, joints_11_5, joints_11_6, joints_11_7, joints_11_8,
+    joints_11_9, joints_11_10, joints_11_11, joints_11_12, joints_11_13, joints_11_14,
+    joints_11_15, joints_11_16, joints_11_17]] = joints;
     let fma = T::fmuladd;
     let zero = T::lit(0.0);
     let [s_q1, s_q2, s_q11, s_q12, c_q1, c_q2, c_q11, c_q12, t0, t1, t2, t3, t4, t5, t6,
@@ -7363,131 +7453,131 @@ pub fn linearisation_vectors<T: crate::Number>(
             c_q2, c_q3, c_q4, c_q5, c_q6, c_q7, c_q8, c_q9, c_q10, c_q11, c_q12,
             ],
         ) = crate::sin_cos_array([q1, q2, q3, q4, q5, q6, q7, q8, q9, q10, q11, q12]);
-        bodies[0][3] = zero;
-        bodies[0][6] = zero;
-        bodies[0][8] = zero;
-        bodies[0][10] = zero;
-        bodies[0][11] = zero;
-        bodies[0][15] = zero;
-        bodies[0][18] = zero;
-        bodies[0][20] = zero;
-        bodies[0][21] = zero;
-        bodies[0][22] = zero;
-        bodies[0][23] = zero;
-        bodies[0][27] = zero;
-        joints[0][0] = zero;
-        joints[0][1] = zero;
-        joints[0][3] = zero;
-        joints[0][4] = zero;
-        joints[0][5] = zero;
-        joints[0][6] = zero;
-        joints[0][7] = zero;
-        joints[0][8] = zero;
-        joints[0][9] = zero;
-        joints[0][10] = zero;
-        joints[0][11] = zero;
-        joints[0][12] = zero;
-        joints[0][13] = zero;
-        joints[0][14] = zero;
-        joints[0][16] = zero;
-        joints[0][17] = zero;
-        joints[1][2] = zero;
-        joints[1][3] = zero;
-        joints[1][4] = zero;
-        joints[1][8] = zero;
-        joints[1][9] = zero;
-        joints[1][10] = zero;
-        joints[1][11] = zero;
-        joints[1][14] = zero;
-        joints[1][15] = zero;
-        joints[1][16] = zero;
-        joints[1][0] = c_q1;
-        joints[1][1] = s_q1;
-        joints[0][2] = T::lit(1.0);
+        *bodies_0_3 = zero;
+        *bodies_0_6 = zero;
+        *bodies_0_8 = zero;
+        *bodies_0_10 = zero;
+        *bodies_0_11 = zero;
+        *bodies_0_15 = zero;
+        *bodies_0_18 = zero;
+        *bodies_0_20 = zero;
+        *bodies_0_21 = zero;
+        *bodies_0_22 = zero;
+        *bodies_0_23 = zero;
+        *bodies_0_27 = zero;
+        *joints_0_0 = zero;
+        *joints_0_1 = zero;
+        *joints_0_3 = zero;
+        *joints_0_4 = zero;
+        *joints_0_5 = zero;
+        *joints_0_6 = zero;
+        *joints_0_7 = zero;
+        *joints_0_8 = zero;
+        *joints_0_9 = zero;
+        *joints_0_10 = zero;
+        *joints_0_11 = zero;
+        *joints_0_12 = zero;
+        *joints_0_13 = zero;
+        *joints_0_14 = zero;
+        *joints_0_16 = zero;
+        *joints_0_17 = zero;
+        *joints_1_2 = zero;
+        *joints_1_3 = zero;
+        *joints_1_4 = zero;
+        *joints_1_8 = zero;
+        *joints_1_9 = zero;
+        *joints_1_10 = zero;
+        *joints_1_11 = zero;
+        *joints_1_14 = zero;
+        *joints_1_15 = zero;
+        *joints_1_16 = zero;
+        *joints_1_0 = c_q1;
+        *joints_1_1 = s_q1;
+        *joints_0_2 = T::lit(1.0);
         let t0 = s_q1 * p.l1;
         let t1 = c_q1 * p.l1;
-        joints[2][2] = c_q2;
+        *joints_2_2 = c_q2;
         let t2 = s_q1 * c_q2;
         let t3 = s_q1 * s_q2;
-        joints[2][0] = t3;
+        *joints_2_0 = t3;
         let t4 = c_q1 * c_q2;
         let t5 = c_q1 * s_q2;
-        joints[2][1] = -t5;
+        *joints_2_1 = -t5;
         let t6 = s_q2 * p.l2;
         let t7 = fma(-t2, s_q3, c_q1 * c_q3);
-        joints[3][0] = t7;
+        *joints_3_0 = t7;
         let t8 = fma(t2, c_q3, c_q1 * s_q3);
         let t9 = fma(t4, s_q3, s_q1 * c_q3);
-        joints[3][1] = t9;
+        *joints_3_1 = t9;
         let t10 = fma(-s_q1, s_q3, t4 * c_q3);
         let t11 = s_q2 * s_q3;
-        joints[3][2] = t11;
+        *joints_3_2 = t11;
         let t12 = s_q2 * c_q3;
         let t13 = fma(-t8, c_q4, t3 * s_q4);
         let t14 = fma(t3, c_q4, t8 * s_q4);
-        joints[4][0] = t14;
+        *joints_4_0 = t14;
         let t15 = fma(-t5, s_q4, t10 * c_q4);
         let t16 = fma(t5, c_q4, t10 * s_q4);
-        joints[4][1] = -t16;
+        *joints_4_1 = -t16;
         let t17 = fma(c_q2, s_q4, t12 * c_q4);
         let t18 = fma(-t12, s_q4, c_q2 * c_q4);
-        joints[4][2] = t18;
+        *joints_4_2 = t18;
         let t19 = fma(t13, s_q5, t7 * c_q5);
-        joints[5][0] = t19;
+        *joints_5_0 = t19;
         let t20 = fma(-t7, s_q5, t13 * c_q5);
         let t21 = fma(t15, s_q5, t9 * c_q5);
-        joints[5][1] = t21;
+        *joints_5_1 = t21;
         let t22 = fma(-t9, s_q5, t15 * c_q5);
         let t23 = fma(t17, s_q5, t11 * c_q5);
-        joints[5][2] = t23;
+        *joints_5_2 = t23;
         let t24 = fma(-t11, s_q5, t17 * c_q5);
         let t25 = fma(t14, s_q6, t20 * c_q6);
         let t26 = fma(-t20, s_q6, t14 * c_q6);
-        joints[6][0] = t26;
+        *joints_6_0 = t26;
         let t27 = fma(-t16, s_q6, t22 * c_q6);
         let t28 = fma(t16, c_q6, t22 * s_q6);
-        joints[6][1] = -t28;
+        *joints_6_1 = -t28;
         let t29 = fma(t18, s_q6, t24 * c_q6);
         let t30 = fma(-t24, s_q6, t18 * c_q6);
-        joints[6][2] = t30;
+        *joints_6_2 = t30;
         let t31 = fma(t25, s_q7, t19 * c_q7);
-        joints[7][0] = t31;
+        *joints_7_0 = t31;
         let t32 = fma(-t19, s_q7, t25 * c_q7);
         let t33 = fma(t27, s_q7, t21 * c_q7);
-        joints[7][1] = t33;
+        *joints_7_1 = t33;
         let t34 = fma(-t21, s_q7, t27 * c_q7);
         let t35 = fma(t29, s_q7, t23 * c_q7);
-        joints[7][2] = t35;
+        *joints_7_2 = t35;
         let t36 = fma(-t23, s_q7, t29 * c_q7);
         let t37 = fma(t26, s_q8, t32 * c_q8);
         let t38 = fma(-t32, s_q8, t26 * c_q8);
-        joints[8][0] = t38;
+        *joints_8_0 = t38;
         let t39 = fma(-t28, s_q8, t34 * c_q8);
         let t40 = fma(t28, c_q8, t34 * s_q8);
-        joints[8][1] = -t40;
+        *joints_8_1 = -t40;
         let t41 = fma(t30, s_q8, t36 * c_q8);
         let t42 = fma(-t36, s_q8, t30 * c_q8);
-        joints[8][2] = t42;
+        *joints_8_2 = t42;
         let t43 = fma(t37, s_q9, t31 * c_q9);
-        joints[9][0] = t43;
+        *joints_9_0 = t43;
         let t44 = fma(-t31, s_q9, t37 * c_q9);
         let t45 = fma(t39, s_q9, t33 * c_q9);
-        joints[9][1] = t45;
+        *joints_9_1 = t45;
         let t46 = fma(-t33, s_q9, t39 * c_q9);
         let t47 = fma(t41, s_q9, t35 * c_q9);
-        joints[9][2] = t47;
+        *joints_9_2 = t47;
         let t48 = fma(-t35, s_q9, t41 * c_q9);
         let t49 = fma(t38, s_q10, t44 * c_q10);
         let t50 = fma(-t44, s_q10, t38 * c_q10);
-        joints[10][0] = t50;
+        *joints_10_0 = t50;
         let t51 = fma(-t40, s_q10, t46 * c_q10);
         let t52 = fma(t40, c_q10, t46 * s_q10);
-        joints[10][1] = -t52;
+        *joints_10_1 = -t52;
         let t53 = fma(t42, s_q10, t48 * c_q10);
         let t54 = fma(-t48, s_q10, t42 * c_q10);
-        joints[10][2] = t54;
+        *joints_10_2 = t54;
         let t55 = fma(t49, s_q11, t43 * c_q11);
-        joints[11][0] = t55;
+        *joints_11_0 = t55;
         let t56 = fma(-t43, s_q11, t49 * c_q11);
         let t57 = fma(t51, s_q11, t45 * c_q11);
         [
@@ -7501,10 +7591,10 @@ pub fn linearisation_vectors<T: crate::Number>(
     t79, t80, t81, t95, t96, t98, t99, t100, t101, t102, t103, t106, t107, t108, t118,
     t119, t120, t121, t122, t123, t124, t125, t126, t127, t128, t129, t130, t131, t132,
     t133, t134, t135, t136] = {
-        joints[11][1] = t57;
+        *joints_11_1 = t57;
         let t58 = fma(-t45, s_q11, t51 * c_q11);
         let t59 = fma(t53, s_q11, t47 * c_q11);
-        joints[11][2] = t59;
+        *joints_11_2 = t59;
         let t60 = fma(-t47, s_q11, t53 * c_q11);
         let t61 = fma(t50, s_q12, t56 * c_q12);
         let t62 = fma(-t56, s_q12, t50 * c_q12);
@@ -7512,27 +7602,27 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t64 = fma(t52, c_q12, t58 * s_q12);
         let t65 = fma(t54, s_q12, t60 * c_q12);
         let t66 = fma(-t60, s_q12, t54 * c_q12);
-        bodies[0][0] = p.m1;
-        joints[0][15] = p.g;
-        bodies[1][0] = p.m2;
-        bodies[2][0] = p.m3;
-        bodies[3][0] = p.m4;
-        bodies[4][0] = p.m5;
-        bodies[5][0] = p.m6;
-        bodies[6][0] = p.m7;
-        bodies[7][0] = p.m8;
-        bodies[8][0] = p.m9;
-        bodies[9][0] = p.m10;
-        bodies[10][0] = p.m11;
-        bodies[11][0] = p.m12;
+        *bodies_0_0 = p.m1;
+        *joints_0_15 = p.g;
+        *bodies_1_0 = p.m2;
+        *bodies_2_0 = p.m3;
+        *bodies_3_0 = p.m4;
+        *bodies_4_0 = p.m5;
+        *bodies_5_0 = p.m6;
+        *bodies_6_0 = p.m7;
+        *bodies_7_0 = p.m8;
+        *bodies_8_0 = p.m9;
+        *bodies_9_0 = p.m10;
+        *bodies_10_0 = p.m11;
+        *bodies_11_0 = p.m12;
         let t67 = dq1 * c_q1;
-        joints[1][7] = t67;
+        *joints_1_7 = t67;
         let t68 = dq1 * s_q1;
-        joints[1][6] = -t68;
-        joints[1][13] = fma(-dq1, t68, c_q1 * ddq1);
+        *joints_1_6 = -t68;
+        *joints_1_13 = fma(-dq1, t68, c_q1 * ddq1);
         let t69 = t1 * p.m1;
         let t70 = t0 * p.m1;
-        bodies[0][1] = t70;
+        *bodies_0_1 = t70;
         let t71 = p.l1 + p.l1;
         let t72 = p.l2 + p.l2;
         let t73 = p.l3 + p.l3;
@@ -7544,39 +7634,39 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t79 = p.l9 + p.l9;
         let t80 = p.l10 + p.l10;
         let t81 = p.l11 + p.l11;
-        joints[1][17] = -(c_q1 * p.g);
-        bodies[0][2] = -t69;
+        *joints_1_17 = -(c_q1 * p.g);
+        *bodies_0_2 = -t69;
         let t82 = c_q1 * p.ixx1;
         let t83 = s_q1 * p.iyy1;
         let t84 = t0 * t0;
         let t85 = t1 * t1;
         let t86 = t84 + t85;
         let t87 = fma(p.m1, t86 - t84, fma(s_q1, t83, c_q1 * t82));
-        bodies[0][4] = t87;
+        *bodies_0_4 = t87;
         let t88 = fma(p.m1, t0 * t1, fma(-c_q1, t83, s_q1 * t82));
-        bodies[0][5] = t88;
+        *bodies_0_5 = t88;
         let t89 = fma(p.m1, t86 - t85, fma(c_q1, c_q1 * p.iyy1, s_q1 * (s_q1 * p.ixx1)));
-        bodies[0][7] = t89;
+        *bodies_0_7 = t89;
         let t90 = fma(p.m1, t86, p.izz1);
-        bodies[0][9] = t90;
-        bodies[0][24] = dq1 * t90;
+        *bodies_0_9 = t90;
+        *bodies_0_24 = dq1 * t90;
         let t91 = dq1 * t69;
-        bodies[0][25] = t91;
+        *bodies_0_25 = t91;
         let t92 = dq1 * t70;
-        bodies[0][26] = t92;
-        bodies[0][12] = fma(p.g, t70, ddq1 * t90);
-        bodies[0][13] = fma(-dq1, t92, ddq1 * t69);
-        bodies[0][14] = fma(dq1, t91, fma(ddq1, t70, p.m1 * p.g));
+        *bodies_0_26 = t92;
+        *bodies_0_12 = fma(p.g, t70, ddq1 * t90);
+        *bodies_0_13 = fma(-dq1, t92, ddq1 * t69);
+        *bodies_0_14 = fma(dq1, t91, fma(ddq1, t70, p.m1 * p.g));
         let t93 = dq1 * t88;
         let t94 = t93 + t93;
-        bodies[0][19] = t94;
-        bodies[0][16] = -t94;
-        bodies[0][17] = fma(-dq1, t89, dq1 * t87);
+        *bodies_0_19 = t94;
+        *bodies_0_16 = -t94;
+        *bodies_0_17 = fma(-dq1, t89, dq1 * t87);
         let t95 = s_q1 * t71;
         let t96 = c_q1 * t71;
         let t97 = fma(c_q1, t96, s_q1 * t95);
-        joints[1][5] = t97;
-        joints[1][12] = -fma(dq1, t67, s_q1 * ddq1);
+        *joints_1_5 = t97;
+        *joints_1_12 = -fma(dq1, t67, s_q1 * ddq1);
         let t98 = dq2 * c_q1;
         let t99 = dq2 * s_q1;
         let t100 = dq2 * t97;
@@ -7586,11 +7676,11 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t104 = fma(t2, p.l2, t95);
         let t105 = fma(t4, p.l2, t96);
         let t106 = p.m2 * t104;
-        bodies[1][1] = t106;
+        *bodies_1_1 = t106;
         let t107 = p.m2 * t105;
-        bodies[1][2] = -t107;
+        *bodies_1_2 = -t107;
         let t108 = t6 * p.m2;
-        bodies[1][3] = -t108;
+        *bodies_1_3 = -t108;
         let t109 = c_q1 * p.ixx2;
         let t110 = t2 * p.iyy2;
         let t111 = t3 * p.izz2;
@@ -7601,25 +7691,25 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t116 = t6 * t6;
         let t117 = t116 + (t114 + t115);
         let t118 = fma(p.m2, t117 - t114, fma(t3, t111, fma(t2, t110, c_q1 * t109)));
-        bodies[1][4] = t118;
+        *bodies_1_4 = t118;
         let t119 = fma(p.m2, t104 * t105, fma(-t5, t111, fma(-t4, t110, s_q1 * t109)));
-        bodies[1][5] = t119;
+        *bodies_1_5 = t119;
         let t120 = fma(p.m2, t6 * t104, fma(-s_q2, t110, c_q2 * t111));
-        bodies[1][6] = t120;
+        *bodies_1_6 = t120;
         let t121 = fma(
             p.m2,
             t117 - t115,
             fma(t5, t113, fma(t4, t112, s_q1 * (s_q1 * p.ixx2))),
         );
-        bodies[1][7] = t121;
+        *bodies_1_7 = t121;
         let t122 = fma(-p.m2, t6 * t105, fma(-c_q2, t113, s_q2 * t112));
-        bodies[1][8] = t122;
+        *bodies_1_8 = t122;
         let t123 = fma(
             p.m2,
             t117 - t116,
             fma(c_q2, c_q2 * p.izz2, s_q2 * (s_q2 * p.iyy2)),
         );
-        bodies[1][9] = t123;
+        *bodies_1_9 = t123;
         let t124 = t99 * t119;
         let t125 = dq1 * t120;
         let t126 = t98 * t119;
@@ -7627,15 +7717,15 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t128 = t98 * t120;
         let t129 = t99 * t122;
         let t130 = fma(dq1, t123, t128 + t129);
-        bodies[1][24] = t130;
+        *bodies_1_24 = t130;
         let t131 = t100 * t107;
         let t132 = t100 * t106;
         let t133 = fma(-t99, t108, dq1 * t107);
-        bodies[1][25] = t133;
+        *bodies_1_25 = t133;
         let t134 = fma(t98, t108, dq1 * t106);
-        bodies[1][26] = t134;
+        *bodies_1_26 = t134;
         let t135 = t125 + fma(t98, t118, t124) - t131;
-        bodies[1][22] = t135;
+        *bodies_1_22 = t135;
         let t136 = t127 + fma(t99, t121, t126) - t132;
         [
             t58, t59, t60, t61, t62, t63, t64, t65, t66, t72, t73, t74, t75, t76, t77, t78, t79,
@@ -7647,20 +7737,20 @@ pub fn linearisation_vectors<T: crate::Number>(
     let [t146, t147, t148, t158, t159, t160, t161, t162, t163, t164, t165, t166, t167,
     t168, t169, t173, t174, t175, t186, t189, t191, t192, t193, t194, t195, t196, t197,
     t198, t199, t200, t201, t202, t203, t210, t212, t213, t214] = {
-        bodies[1][23] = t136;
+        *bodies_1_23 = t136;
         let t137 = fma(p.m2, t100, -fma(t99, t106, t98 * t107));
-        bodies[1][27] = t137;
-        bodies[1][10] = fma(ddq1, t120, fma(t103, t119, t102 * t118))
+        *bodies_1_27 = t137;
+        *bodies_1_10 = fma(ddq1, t120, fma(t103, t119, t102 * t118))
             + fma(-t101, t107, p.g * t108)
             + fma(-t100, t134, fma(-dq1, t136, t99 * t130));
-        bodies[1][11] = fma(-t101, t106, fma(ddq1, t122, fma(t103, t121, t102 * t119)))
+        *bodies_1_11 = fma(-t101, t106, fma(ddq1, t122, fma(t103, t121, t102 * t119)))
             + fma(t100, t133, fma(-t98, t130, dq1 * t135));
-        bodies[1][12] = fma(p.g, t106, fma(ddq1, t123, fma(t103, t122, t102 * t120)))
+        *bodies_1_12 = fma(p.g, t106, fma(ddq1, t123, fma(t103, t122, t102 * t120)))
             + fma(-t99, t135, t98 * t136);
-        bodies[1][13] = fma(-t103, t108, ddq1 * t107) + fma(-dq1, t134, t99 * t137);
-        bodies[1][14] = fma(p.g, p.m2, fma(t102, t108, ddq1 * t106))
+        *bodies_1_13 = fma(-t103, t108, ddq1 * t107) + fma(-dq1, t134, t99 * t137);
+        *bodies_1_14 = fma(p.g, p.m2, fma(t102, t108, ddq1 * t106))
             + fma(-t98, t137, dq1 * t133);
-        bodies[1][15] = fma(p.m2, t101, -fma(t103, t106, t102 * t107))
+        *bodies_1_15 = fma(p.m2, t101, -fma(t103, t106, t102 * t107))
             + fma(-t99, t133, t98 * t134);
         let t138 = t99 * t120;
         let t139 = dq1 * t119;
@@ -7670,41 +7760,41 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t143 = t141 - t138;
         let t144 = t100 * t108;
         let t145 = (-T::lit(2.0)) * t144;
-        bodies[1][16] = t145 + (t140 + t140);
-        bodies[1][17] = fma(dq1, t118, -t128) + fma(-dq1, t121, t129);
-        bodies[1][18] = fma(-t99, t118, t126) + fma(t99, t123, -t127) - t132;
-        bodies[1][19] = t145 + (t142 + t142);
-        bodies[1][20] = t131 + (fma(t98, t121, -t124) + fma(-t98, t123, t125));
-        bodies[1][21] = t145 + (t143 + t143 + (t144 + t144));
+        *bodies_1_16 = t145 + (t140 + t140);
+        *bodies_1_17 = fma(dq1, t118, -t128) + fma(-dq1, t121, t129);
+        *bodies_1_18 = fma(-t99, t118, t126) + fma(t99, t123, -t127) - t132;
+        *bodies_1_19 = t145 + (t142 + t142);
+        *bodies_1_20 = t131 + (fma(t98, t121, -t124) + fma(-t98, t123, t125));
+        *bodies_1_21 = t145 + (t143 + t143 + (t144 + t144));
         let t146 = s_q2 * t72;
         let t147 = fma(t2, t72, t95);
         let t148 = fma(t4, t72, t96);
         let t149 = fma(t5, t146, c_q2 * t148);
-        joints[2][3] = -t149;
+        *joints_2_3 = -t149;
         let t150 = fma(c_q2, t147, t3 * t146);
-        joints[2][4] = -t150;
+        *joints_2_4 = -t150;
         let t151 = fma(-t5, t147, t3 * t148);
-        joints[2][5] = t151;
+        *joints_2_5 = t151;
         let t152 = fma(dq1, t5, c_q2 * t99);
-        joints[2][6] = t152;
+        *joints_2_6 = t152;
         let t153 = fma(-c_q2, t98, dq1 * t3);
-        joints[2][7] = t153;
+        *joints_2_7 = t153;
         let t154 = fma(t3, t99, t5 * t98);
-        joints[2][8] = -t154;
+        *joints_2_8 = -t154;
         let t155 = fma(-t98, t150, t99 * t149);
-        joints[2][11] = t155;
+        *joints_2_11 = t155;
         let t156 = fma(t5, t100, fma(dq1, t150, t99 * t151));
-        joints[2][9] = t156;
+        *joints_2_9 = t156;
         let t157 = fma(t3, t100, -fma(t98, t151, dq1 * t149));
-        joints[2][10] = t157;
-        joints[2][12] = fma(t5, ddq1, c_q2 * t103) - fma(dq1, t153, t99 * t154);
-        joints[2][13] = fma(-c_q2, t102, t3 * ddq1) + fma(t98, t154, dq1 * t152);
-        joints[2][14] = fma(-t99, t152, t98 * t153) - fma(t3, t103, t5 * t102);
-        joints[2][15] = fma(ddq1, t150, t103 * t151) + fma(t5, t101, c_q2 * p.g)
+        *joints_2_10 = t157;
+        *joints_2_12 = fma(t5, ddq1, c_q2 * t103) - fma(dq1, t153, t99 * t154);
+        *joints_2_13 = fma(-c_q2, t102, t3 * ddq1) + fma(t98, t154, dq1 * t152);
+        *joints_2_14 = fma(-t99, t152, t98 * t153) - fma(t3, t103, t5 * t102);
+        *joints_2_15 = fma(ddq1, t150, t103 * t151) + fma(t5, t101, c_q2 * p.g)
             + fma(-t100, t153, fma(-dq1, t157, t99 * t155));
-        joints[2][16] = fma(t3, t101, -fma(t102, t151, ddq1 * t149))
+        *joints_2_16 = fma(t3, t101, -fma(t102, t151, ddq1 * t149))
             + fma(t100, t152, fma(-t98, t155, dq1 * t156));
-        joints[2][17] = fma(-t3, p.g, fma(-t102, t150, t103 * t149))
+        *joints_2_17 = fma(-t3, p.g, fma(-t102, t150, t103 * t149))
             + fma(-t99, t156, t98 * t157);
         let t158 = dq3 * t149;
         let t159 = dq3 * t150;
@@ -7722,11 +7812,11 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t171 = fma(t10, p.l3, t148);
         let t172 = fma(t12, p.l3, t146);
         let t173 = p.m3 * t170;
-        bodies[2][1] = t173;
+        *bodies_2_1 = t173;
         let t174 = p.m3 * t171;
-        bodies[2][2] = -t174;
+        *bodies_2_2 = -t174;
         let t175 = p.m3 * t172;
-        bodies[2][3] = -t175;
+        *bodies_2_3 = -t175;
         let t176 = t7 * p.ixx3;
         let t177 = t8 * p.iyy3;
         let t178 = t3 * p.izz3;
@@ -7738,21 +7828,21 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t184 = t172 * t172;
         let t185 = t184 + (t182 + t183);
         let t186 = fma(p.m3, t185 - t182, fma(t3, t178, fma(t8, t177, t7 * t176)));
-        bodies[2][4] = t186;
+        *bodies_2_4 = t186;
         let t187 = fma(p.m3, t170 * t171, fma(-t5, t178, fma(-t10, t177, t9 * t176)));
-        bodies[2][5] = t187;
+        *bodies_2_5 = t187;
         let t188 = fma(p.m3, t170 * t172, fma(c_q2, t178, fma(-t12, t177, t11 * t176)));
-        bodies[2][6] = t188;
+        *bodies_2_6 = t188;
         let t189 = fma(p.m3, t185 - t183, fma(t5, t181, fma(t10, t180, t9 * t179)));
-        bodies[2][7] = t189;
+        *bodies_2_7 = t189;
         let t190 = fma(-p.m3, t171 * t172, fma(-c_q2, t181, fma(t12, t180, t11 * t179)));
-        bodies[2][8] = t190;
+        *bodies_2_8 = t190;
         let t191 = fma(
             p.m3,
             t185 - t184,
             fma(c_q2, c_q2 * p.izz3, fma(t12, t12 * p.iyy3, t11 * (t11 * p.ixx3))),
         );
-        bodies[2][9] = t191;
+        *bodies_2_9 = t191;
         let t192 = t161 * t187;
         let t193 = t162 * t188;
         let t194 = t160 * t187;
@@ -7766,31 +7856,31 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t202 = t159 * t173;
         let t203 = t158 * t174;
         let t204 = t193 + fma(t160, t186, t192) - (t198 + t199);
-        bodies[2][22] = t204;
+        *bodies_2_22 = t204;
         let t205 = t195 + fma(t161, t189, t194) + (t200 - t201);
-        bodies[2][23] = t205;
+        *bodies_2_23 = t205;
         let t206 = fma(t162, t191, t196 + t197) - (t202 + t203);
-        bodies[2][24] = t206;
+        *bodies_2_24 = t206;
         let t207 = fma(-p.m3, t158, fma(-t161, t175, t162 * t174));
-        bodies[2][25] = t207;
+        *bodies_2_25 = t207;
         let t208 = fma(-p.m3, t159, fma(t160, t175, t162 * t173));
-        bodies[2][26] = t208;
+        *bodies_2_26 = t208;
         let t209 = fma(p.m3, t163, -fma(t161, t173, t160 * t174));
-        bodies[2][27] = t209;
-        bodies[2][10] = fma(t166, t188, fma(t165, t187, t164 * t186))
+        *bodies_2_27 = t209;
+        *bodies_2_10 = fma(t166, t188, fma(t165, t187, t164 * t186))
             + fma(-t169, t174, t168 * t175)
             + (fma(-t162, t205, t161 * t206) - fma(t163, t208, t159 * t209));
-        bodies[2][11] = fma(t166, t190, fma(t165, t189, t164 * t187))
+        *bodies_2_11 = fma(t166, t190, fma(t165, t189, t164 * t187))
             - fma(t169, t173, t167 * t175)
             + (fma(-t160, t206, t162 * t204) + fma(t158, t209, t163 * t207));
-        bodies[2][12] = fma(t166, t191, fma(t165, t190, t164 * t188))
+        *bodies_2_12 = fma(t166, t191, fma(t165, t190, t164 * t188))
             + fma(t167, t174, t168 * t173)
             + (fma(-t161, t204, t160 * t205) + fma(-t158, t208, t159 * t207));
-        bodies[2][13] = fma(p.m3, t167, fma(-t165, t175, t166 * t174))
+        *bodies_2_13 = fma(p.m3, t167, fma(-t165, t175, t166 * t174))
             + fma(-t162, t208, t161 * t209);
-        bodies[2][14] = fma(p.m3, t168, fma(t164, t175, t166 * t173))
+        *bodies_2_14 = fma(p.m3, t168, fma(t164, t175, t166 * t173))
             + fma(-t160, t209, t162 * t207);
-        bodies[2][15] = fma(p.m3, t169, -fma(t165, t173, t164 * t174))
+        *bodies_2_15 = fma(p.m3, t169, -fma(t165, t173, t164 * t174))
             + fma(-t161, t207, t160 * t208);
         let t210 = t161 * t188;
         let t211 = t162 * t187;
@@ -7810,41 +7900,41 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t217 = t159 * t174;
         let t218 = t163 * t175;
         let t219 = T::lit(2.0) * (t217 - t216 - t218);
-        bodies[2][16] = t219 + (t212 + t212 + (t216 + t216));
-        bodies[2][17] = fma(t162, t186, -t196) + fma(-t162, t189, t197) - (t203 - t202);
-        bodies[2][18] = fma(-t161, t186, t194) + fma(t161, t191, -t195) - (t200 + t201);
-        bodies[2][19] = t219 + (t214 + t214 - (t217 + t217));
-        bodies[2][20] = fma(t160, t189, -t192) + fma(-t160, t191, t193) - (t199 - t198);
-        bodies[2][21] = t219 + (t215 + t215 + (t218 + t218));
+        *bodies_2_16 = t219 + (t212 + t212 + (t216 + t216));
+        *bodies_2_17 = fma(t162, t186, -t196) + fma(-t162, t189, t197) - (t203 - t202);
+        *bodies_2_18 = fma(-t161, t186, t194) + fma(t161, t191, -t195) - (t200 + t201);
+        *bodies_2_19 = t219 + (t214 + t214 - (t217 + t217));
+        *bodies_2_20 = fma(t160, t189, -t192) + fma(-t160, t191, t193) - (t199 - t198);
+        *bodies_2_21 = t219 + (t215 + t215 + (t218 + t218));
         let t220 = fma(t8, t73, t147);
         let t221 = fma(t10, t73, t148);
         let t222 = fma(t12, t73, t146);
         let t223 = fma(-t11, t221, t9 * t222);
-        joints[3][3] = t223;
+        *joints_3_3 = t223;
         let t224 = fma(t11, t220, t7 * t222);
-        joints[3][4] = -t224;
+        *joints_3_4 = -t224;
         let t225 = fma(t7, t221, t9 * t220);
-        joints[3][5] = t225;
+        *joints_3_5 = t225;
         let t226 = fma(-t9, t162, t11 * t161);
-        joints[3][6] = t226;
+        *joints_3_6 = t226;
         let t227 = fma(-t11, t160, t7 * t162);
-        joints[3][7] = t227;
+        *joints_3_7 = t227;
         let t228 = fma(-t7, t161, t9 * t160);
-        joints[3][8] = t228;
+        *joints_3_8 = t228;
         let t229 = fma(t162, t224, t161 * t225) - fma(t9, t163, t11 * t159);
-        joints[3][9] = t229;
+        *joints_3_9 = t229;
         let t230 = fma(-t160, t225, t162 * t223) + fma(t11, t158, t7 * t163);
-        joints[3][10] = t230;
+        *joints_3_10 = t230;
         let t231 = fma(-t9, t158, t7 * t159) - fma(t161, t223, t160 * t224);
-        joints[3][11] = t231;
-        joints[3][12] = fma(-t9, t166, t11 * t165) + fma(-t162, t227, t161 * t228);
-        joints[3][13] = fma(-t11, t164, t7 * t166) + fma(-t160, t228, t162 * t226);
-        joints[3][14] = fma(-t7, t165, t9 * t164) + fma(-t161, t226, t160 * t227);
-        joints[3][15] = fma(t166, t224, t165 * t225) + fma(-t9, t169, t11 * t168)
+        *joints_3_11 = t231;
+        *joints_3_12 = fma(-t9, t166, t11 * t165) + fma(-t162, t227, t161 * t228);
+        *joints_3_13 = fma(-t11, t164, t7 * t166) + fma(-t160, t228, t162 * t226);
+        *joints_3_14 = fma(-t7, t165, t9 * t164) + fma(-t161, t226, t160 * t227);
+        *joints_3_15 = fma(t166, t224, t165 * t225) + fma(-t9, t169, t11 * t168)
             + (fma(-t162, t230, t161 * t231) - fma(t163, t227, t159 * t228));
-        joints[3][16] = fma(-t164, t225, t166 * t223) + fma(-t11, t167, t7 * t169)
+        *joints_3_16 = fma(-t164, t225, t166 * t223) + fma(-t11, t167, t7 * t169)
             + (fma(-t160, t231, t162 * t229) + fma(t158, t228, t163 * t226));
-        joints[3][17] = fma(-t7, t168, t9 * t167) - fma(t165, t223, t164 * t224)
+        *joints_3_17 = fma(-t7, t168, t9 * t167) - fma(t165, t223, t164 * t224)
             + (fma(-t161, t229, t160 * t230) + fma(-t158, t227, t159 * t226));
         let t232 = fma(dq4, t7, t160);
         let t233 = fma(dq4, t9, t161);
@@ -7862,11 +7952,11 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t245 = fma(t15, p.l4, t221);
         let t246 = fma(t17, p.l4, t222);
         let t247 = p.m4 * t244;
-        bodies[3][1] = t247;
+        *bodies_3_1 = t247;
         let t248 = p.m4 * t245;
-        bodies[3][2] = -t248;
+        *bodies_3_2 = -t248;
         let t249 = p.m4 * t246;
-        bodies[3][3] = -t249;
+        *bodies_3_3 = -t249;
         let t250 = t7 * p.ixx4;
         let t251 = t13 * p.iyy4;
         let t252 = t14 * p.izz4;
@@ -7878,21 +7968,21 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t258 = t246 * t246;
         let t259 = t258 + (t256 + t257);
         let t260 = fma(p.m4, t259 - t256, fma(t14, t252, fma(t13, t251, t7 * t250)));
-        bodies[3][4] = t260;
+        *bodies_3_4 = t260;
         let t261 = fma(p.m4, t244 * t245, fma(-t16, t252, fma(t15, t251, t9 * t250)));
-        bodies[3][5] = t261;
+        *bodies_3_5 = t261;
         let t262 = fma(p.m4, t244 * t246, fma(t18, t252, fma(t17, t251, t11 * t250)));
-        bodies[3][6] = t262;
+        *bodies_3_6 = t262;
         let t263 = fma(p.m4, t259 - t257, fma(t16, t255, fma(t15, t254, t9 * t253)));
-        bodies[3][7] = t263;
+        *bodies_3_7 = t263;
         let t264 = fma(-p.m4, t245 * t246, fma(-t18, t255, fma(t17, t254, t11 * t253)));
-        bodies[3][8] = t264;
+        *bodies_3_8 = t264;
         let t265 = fma(
             p.m4,
             t259 - t258,
             fma(t18, t18 * p.izz4, fma(t17, t17 * p.iyy4, t11 * (t11 * p.ixx4))),
         );
-        bodies[3][9] = t265;
+        *bodies_3_9 = t265;
         let t266 = t233 * t261;
         let t267 = t234 * t262;
         let t268 = t232 * t261;
@@ -7906,31 +7996,31 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t276 = t236 * t247;
         let t277 = t235 * t248;
         let t278 = t267 + fma(t232, t260, t266) - (t272 + t273);
-        bodies[3][22] = t278;
+        *bodies_3_22 = t278;
         let t279 = t269 + fma(t233, t263, t268) - (t274 + t275);
-        bodies[3][23] = t279;
+        *bodies_3_23 = t279;
         let t280 = fma(t234, t265, t270 + t271) + (t277 - t276);
-        bodies[3][24] = t280;
+        *bodies_3_24 = t280;
         let t281 = fma(p.m4, t235, fma(-t233, t249, t234 * t248));
-        bodies[3][25] = t281;
+        *bodies_3_25 = t281;
         let t282 = fma(-p.m4, t236, fma(t232, t249, t234 * t247));
-        bodies[3][26] = t282;
+        *bodies_3_26 = t282;
         let t283 = fma(p.m4, t237, -fma(t233, t247, t232 * t248));
-        bodies[3][27] = t283;
-        bodies[3][10] = fma(t240, t262, fma(t239, t261, t238 * t260))
+        *bodies_3_27 = t283;
+        *bodies_3_10 = fma(t240, t262, fma(t239, t261, t238 * t260))
             + fma(-t243, t248, t242 * t249)
             + (fma(-t234, t279, t233 * t280) - fma(t237, t282, t236 * t283));
-        bodies[3][11] = fma(t240, t264, fma(t239, t263, t238 * t261))
+        *bodies_3_11 = fma(t240, t264, fma(t239, t263, t238 * t261))
             - fma(t243, t247, t241 * t249)
             + (fma(-t232, t280, t234 * t278) + fma(-t235, t283, t237 * t281));
-        bodies[3][12] = fma(t240, t265, fma(t239, t264, t238 * t262))
+        *bodies_3_12 = fma(t240, t265, fma(t239, t264, t238 * t262))
             + fma(t241, t248, t242 * t247)
             + (fma(-t233, t278, t232 * t279) + fma(t236, t281, t235 * t282));
-        bodies[3][13] = fma(p.m4, t241, fma(-t239, t249, t240 * t248))
+        *bodies_3_13 = fma(p.m4, t241, fma(-t239, t249, t240 * t248))
             + fma(-t234, t282, t233 * t283);
-        bodies[3][14] = fma(p.m4, t242, fma(t238, t249, t240 * t247))
+        *bodies_3_14 = fma(p.m4, t242, fma(t238, t249, t240 * t247))
             + fma(-t232, t283, t234 * t281);
-        bodies[3][15] = fma(p.m4, t243, -fma(t239, t247, t238 * t248))
+        *bodies_3_15 = fma(p.m4, t243, -fma(t239, t247, t238 * t248))
             + fma(-t233, t281, t232 * t282);
         let t284 = t233 * t262;
         let t285 = t234 * t261;
@@ -7942,12 +8032,12 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t291 = t236 * t248;
         let t292 = t237 * t249;
         let t293 = T::lit(2.0) * (t290 + t291 - t292);
-        bodies[3][16] = t293 + (t286 + t286 - (t290 + t290));
-        bodies[3][17] = fma(t234, t260, -t270) + fma(-t234, t263, t271) + (t276 + t277);
-        bodies[3][18] = fma(-t233, t260, t268) + fma(t233, t265, -t269) - (t275 - t274);
-        bodies[3][19] = t293 + (t288 + t288 - (t291 + t291));
-        bodies[3][20] = fma(t232, t263, -t266) + fma(-t232, t265, t267) - (t273 - t272);
-        bodies[3][21] = t293 + (t289 + t289 + (t292 + t292));
+        *bodies_3_16 = t293 + (t286 + t286 - (t290 + t290));
+        *bodies_3_17 = fma(t234, t260, -t270) + fma(-t234, t263, t271) + (t276 + t277);
+        *bodies_3_18 = fma(-t233, t260, t268) + fma(t233, t265, -t269) - (t275 - t274);
+        *bodies_3_19 = t293 + (t288 + t288 - (t291 + t291));
+        *bodies_3_20 = fma(t232, t263, -t266) + fma(-t232, t265, t267) - (t273 - t272);
+        *bodies_3_21 = t293 + (t289 + t289 + (t292 + t292));
         let t294 = fma(-t13, t74, t220);
         [
             t221, t222, t232, t233, t234, t235, t236, t237, t238, t239, t240, t241, t242, t243,
@@ -7959,31 +8049,31 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t295 = fma(t15, t74, t221);
         let t296 = fma(t17, t74, t222);
         let t297 = fma(t16, t296, t18 * t295);
-        joints[4][3] = -t297;
+        *joints_4_3 = -t297;
         let t298 = fma(t18, t294, t14 * t296);
-        joints[4][4] = -t298;
+        *joints_4_4 = -t298;
         let t299 = fma(-t16, t294, t14 * t295);
-        joints[4][5] = t299;
+        *joints_4_5 = t299;
         let t300 = fma(t16, t234, t18 * t233);
-        joints[4][6] = t300;
+        *joints_4_6 = t300;
         let t301 = fma(-t18, t232, t14 * t234);
-        joints[4][7] = t301;
+        *joints_4_7 = t301;
         let t302 = fma(t14, t233, t16 * t232);
-        joints[4][8] = -t302;
+        *joints_4_8 = -t302;
         let t303 = fma(t234, t298, t233 * t299) + fma(-t18, t236, t16 * t237);
-        joints[4][9] = t303;
+        *joints_4_9 = t303;
         let t304 = fma(-t18, t235, t14 * t237) - fma(t232, t299, t234 * t297);
-        joints[4][10] = t304;
+        *joints_4_10 = t304;
         let t305 = fma(-t232, t298, t233 * t297) + fma(-t16, t235, t14 * t236);
-        joints[4][11] = t305;
-        joints[4][12] = fma(t16, t240, t18 * t239) - fma(t234, t301, t233 * t302);
-        joints[4][13] = fma(-t18, t238, t14 * t240) + fma(t232, t302, t234 * t300);
-        joints[4][14] = fma(-t233, t300, t232 * t301) - fma(t14, t239, t16 * t238);
-        joints[4][15] = fma(t240, t298, t239 * t299) + fma(t16, t243, t18 * t242)
+        *joints_4_11 = t305;
+        *joints_4_12 = fma(t16, t240, t18 * t239) - fma(t234, t301, t233 * t302);
+        *joints_4_13 = fma(-t18, t238, t14 * t240) + fma(t232, t302, t234 * t300);
+        *joints_4_14 = fma(-t233, t300, t232 * t301) - fma(t14, t239, t16 * t238);
+        *joints_4_15 = fma(t240, t298, t239 * t299) + fma(t16, t243, t18 * t242)
             + (fma(-t234, t304, t233 * t305) + fma(-t237, t301, t236 * t302));
-        joints[4][16] = fma(-t18, t241, t14 * t243) - fma(t238, t299, t240 * t297)
+        *joints_4_16 = fma(-t18, t241, t14 * t243) - fma(t238, t299, t240 * t297)
             + (fma(-t232, t305, t234 * t303) + fma(t235, t302, t237 * t300));
-        joints[4][17] = fma(-t238, t298, t239 * t297) - fma(t14, t242, t16 * t241)
+        *joints_4_17 = fma(-t238, t298, t239 * t297) - fma(t14, t242, t16 * t241)
             + (fma(-t233, t303, t232 * t304) + fma(t236, t300, t235 * t301));
         let t306 = fma(dq5, t14, t232);
         let t307 = fma(-dq5, t16, t233);
@@ -8001,11 +8091,11 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t319 = fma(t22, p.l5, t295);
         let t320 = fma(t24, p.l5, t296);
         let t321 = p.m5 * t318;
-        bodies[4][1] = t321;
+        *bodies_4_1 = t321;
         let t322 = p.m5 * t319;
-        bodies[4][2] = -t322;
+        *bodies_4_2 = -t322;
         let t323 = p.m5 * t320;
-        bodies[4][3] = -t323;
+        *bodies_4_3 = -t323;
         let t324 = t19 * p.ixx5;
         let t325 = t20 * p.iyy5;
         let t326 = t14 * p.izz5;
@@ -8017,21 +8107,21 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t332 = t320 * t320;
         let t333 = t332 + (t330 + t331);
         let t334 = fma(p.m5, t333 - t330, fma(t14, t326, fma(t20, t325, t19 * t324)));
-        bodies[4][4] = t334;
+        *bodies_4_4 = t334;
         let t335 = fma(p.m5, t318 * t319, fma(-t16, t326, fma(t22, t325, t21 * t324)));
-        bodies[4][5] = t335;
+        *bodies_4_5 = t335;
         let t336 = fma(p.m5, t318 * t320, fma(t18, t326, fma(t24, t325, t23 * t324)));
-        bodies[4][6] = t336;
+        *bodies_4_6 = t336;
         let t337 = fma(p.m5, t333 - t331, fma(t16, t329, fma(t22, t328, t21 * t327)));
-        bodies[4][7] = t337;
+        *bodies_4_7 = t337;
         let t338 = fma(-p.m5, t319 * t320, fma(-t18, t329, fma(t24, t328, t23 * t327)));
-        bodies[4][8] = t338;
+        *bodies_4_8 = t338;
         let t339 = fma(
             p.m5,
             t333 - t332,
             fma(t18, t18 * p.izz5, fma(t24, t24 * p.iyy5, t23 * (t23 * p.ixx5))),
         );
-        bodies[4][9] = t339;
+        *bodies_4_9 = t339;
         let t340 = t307 * t335;
         let t341 = t308 * t336;
         let t342 = t306 * t335;
@@ -8045,31 +8135,31 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t350 = t310 * t321;
         let t351 = t309 * t322;
         let t352 = t341 + fma(t306, t334, t340) - (t346 + t347);
-        bodies[4][22] = t352;
+        *bodies_4_22 = t352;
         let t353 = t343 + fma(t307, t337, t342) - (t348 + t349);
-        bodies[4][23] = t353;
+        *bodies_4_23 = t353;
         let t354 = fma(t308, t339, t344 + t345) + (t351 - t350);
-        bodies[4][24] = t354;
+        *bodies_4_24 = t354;
         let t355 = fma(p.m5, t309, fma(-t307, t323, t308 * t322));
-        bodies[4][25] = t355;
+        *bodies_4_25 = t355;
         let t356 = fma(-p.m5, t310, fma(t306, t323, t308 * t321));
-        bodies[4][26] = t356;
+        *bodies_4_26 = t356;
         let t357 = fma(p.m5, t311, -fma(t307, t321, t306 * t322));
-        bodies[4][27] = t357;
-        bodies[4][10] = fma(t314, t336, fma(t313, t335, t312 * t334))
+        *bodies_4_27 = t357;
+        *bodies_4_10 = fma(t314, t336, fma(t313, t335, t312 * t334))
             + fma(-t317, t322, t316 * t323)
             + (fma(-t308, t353, t307 * t354) - fma(t311, t356, t310 * t357));
-        bodies[4][11] = fma(t314, t338, fma(t313, t337, t312 * t335))
+        *bodies_4_11 = fma(t314, t338, fma(t313, t337, t312 * t335))
             - fma(t317, t321, t315 * t323)
             + (fma(-t306, t354, t308 * t352) + fma(-t309, t357, t311 * t355));
-        bodies[4][12] = fma(t314, t339, fma(t313, t338, t312 * t336))
+        *bodies_4_12 = fma(t314, t339, fma(t313, t338, t312 * t336))
             + fma(t315, t322, t316 * t321)
             + (fma(-t307, t352, t306 * t353) + fma(t310, t355, t309 * t356));
-        bodies[4][13] = fma(p.m5, t315, fma(-t313, t323, t314 * t322))
+        *bodies_4_13 = fma(p.m5, t315, fma(-t313, t323, t314 * t322))
             + fma(-t308, t356, t307 * t357);
-        bodies[4][14] = fma(p.m5, t316, fma(t312, t323, t314 * t321))
+        *bodies_4_14 = fma(p.m5, t316, fma(t312, t323, t314 * t321))
             + fma(-t306, t357, t308 * t355);
-        bodies[4][15] = fma(p.m5, t317, -fma(t313, t321, t312 * t322))
+        *bodies_4_15 = fma(p.m5, t317, -fma(t313, t321, t312 * t322))
             + fma(-t307, t355, t306 * t356);
         let t358 = t307 * t336;
         let t359 = t308 * t335;
@@ -8081,25 +8171,25 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t365 = t310 * t322;
         let t366 = t311 * t323;
         let t367 = T::lit(2.0) * (t364 + t365 - t366);
-        bodies[4][16] = t367 + (t360 + t360 - (t364 + t364));
-        bodies[4][17] = fma(t308, t334, -t344) + fma(-t308, t337, t345) + (t350 + t351);
-        bodies[4][18] = fma(-t307, t334, t342) + fma(t307, t339, -t343) - (t349 - t348);
-        bodies[4][19] = t367 + (t362 + t362 - (t365 + t365));
-        bodies[4][20] = fma(t306, t337, -t340) + fma(-t306, t339, t341) - (t347 - t346);
-        bodies[4][21] = t367 + (t363 + t363 + (t366 + t366));
+        *bodies_4_16 = t367 + (t360 + t360 - (t364 + t364));
+        *bodies_4_17 = fma(t308, t334, -t344) + fma(-t308, t337, t345) + (t350 + t351);
+        *bodies_4_18 = fma(-t307, t334, t342) + fma(t307, t339, -t343) - (t349 - t348);
+        *bodies_4_19 = t367 + (t362 + t362 - (t365 + t365));
+        *bodies_4_20 = fma(t306, t337, -t340) + fma(-t306, t339, t341) - (t347 - t346);
+        *bodies_4_21 = t367 + (t363 + t363 + (t366 + t366));
         let t368 = fma(-t20, t75, t294);
         let t369 = fma(t22, t75, t295);
         let t370 = fma(t24, t75, t296);
         let t371 = fma(-t23, t369, t21 * t370);
-        joints[5][3] = t371;
+        *joints_5_3 = t371;
         let t372 = fma(t23, t368, t19 * t370);
-        joints[5][4] = -t372;
+        *joints_5_4 = -t372;
         let t373 = fma(t19, t369, t21 * t368);
-        joints[5][5] = t373;
+        *joints_5_5 = t373;
         let t374 = fma(-t21, t308, t23 * t307);
-        joints[5][6] = t374;
+        *joints_5_6 = t374;
         let t375 = fma(-t23, t306, t19 * t308);
-        joints[5][7] = t375;
+        *joints_5_7 = t375;
         [
             t306, t307, t308, t309, t310, t311, t312, t313, t314, t315, t316, t317, t368, t369,
             t370, t371, t372, t373, t374, t375,
@@ -8108,21 +8198,21 @@ pub fn linearisation_vectors<T: crate::Number>(
     let [t380, t381, t382, t383, t384, t385, t386, t387, t388, t389, t390, t391, t442,
     t443, t444, t445, t446, t447, t448, t449, t450, t451, t452, t453] = {
         let t376 = fma(-t19, t307, t21 * t306);
-        joints[5][8] = t376;
+        *joints_5_8 = t376;
         let t377 = fma(t308, t372, t307 * t373) - fma(t21, t311, t23 * t310);
-        joints[5][9] = t377;
+        *joints_5_9 = t377;
         let t378 = fma(-t306, t373, t308 * t371) + fma(-t23, t309, t19 * t311);
-        joints[5][10] = t378;
+        *joints_5_10 = t378;
         let t379 = fma(t19, t310, t21 * t309) - fma(t307, t371, t306 * t372);
-        joints[5][11] = t379;
-        joints[5][12] = fma(-t21, t314, t23 * t313) + fma(-t308, t375, t307 * t376);
-        joints[5][13] = fma(-t23, t312, t19 * t314) + fma(-t306, t376, t308 * t374);
-        joints[5][14] = fma(-t19, t313, t21 * t312) + fma(-t307, t374, t306 * t375);
-        joints[5][15] = fma(t314, t372, t313 * t373) + fma(-t21, t317, t23 * t316)
+        *joints_5_11 = t379;
+        *joints_5_12 = fma(-t21, t314, t23 * t313) + fma(-t308, t375, t307 * t376);
+        *joints_5_13 = fma(-t23, t312, t19 * t314) + fma(-t306, t376, t308 * t374);
+        *joints_5_14 = fma(-t19, t313, t21 * t312) + fma(-t307, t374, t306 * t375);
+        *joints_5_15 = fma(t314, t372, t313 * t373) + fma(-t21, t317, t23 * t316)
             + (fma(-t308, t378, t307 * t379) - fma(t311, t375, t310 * t376));
-        joints[5][16] = fma(-t312, t373, t314 * t371) + fma(-t23, t315, t19 * t317)
+        *joints_5_16 = fma(-t312, t373, t314 * t371) + fma(-t23, t315, t19 * t317)
             + (fma(-t306, t379, t308 * t377) + fma(-t309, t376, t311 * t374));
-        joints[5][17] = fma(-t19, t316, t21 * t315) - fma(t313, t371, t312 * t372)
+        *joints_5_17 = fma(-t19, t316, t21 * t315) - fma(t313, t371, t312 * t372)
             + (fma(-t307, t377, t306 * t378) + fma(t310, t374, t309 * t375));
         let t380 = fma(dq6, t19, t306);
         let t381 = fma(dq6, t21, t307);
@@ -8140,11 +8230,11 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t393 = fma(t27, p.l6, t369);
         let t394 = fma(t29, p.l6, t370);
         let t395 = p.m6 * t392;
-        bodies[5][1] = t395;
+        *bodies_5_1 = t395;
         let t396 = p.m6 * t393;
-        bodies[5][2] = -t396;
+        *bodies_5_2 = -t396;
         let t397 = p.m6 * t394;
-        bodies[5][3] = -t397;
+        *bodies_5_3 = -t397;
         let t398 = t19 * p.ixx6;
         let t399 = t25 * p.iyy6;
         let t400 = t26 * p.izz6;
@@ -8156,21 +8246,21 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t406 = t394 * t394;
         let t407 = t406 + (t404 + t405);
         let t408 = fma(p.m6, t407 - t404, fma(t26, t400, fma(t25, t399, t19 * t398)));
-        bodies[5][4] = t408;
+        *bodies_5_4 = t408;
         let t409 = fma(p.m6, t392 * t393, fma(-t28, t400, fma(t27, t399, t21 * t398)));
-        bodies[5][5] = t409;
+        *bodies_5_5 = t409;
         let t410 = fma(p.m6, t392 * t394, fma(t30, t400, fma(t29, t399, t23 * t398)));
-        bodies[5][6] = t410;
+        *bodies_5_6 = t410;
         let t411 = fma(p.m6, t407 - t405, fma(t28, t403, fma(t27, t402, t21 * t401)));
-        bodies[5][7] = t411;
+        *bodies_5_7 = t411;
         let t412 = fma(-p.m6, t393 * t394, fma(-t30, t403, fma(t29, t402, t23 * t401)));
-        bodies[5][8] = t412;
+        *bodies_5_8 = t412;
         let t413 = fma(
             p.m6,
             t407 - t406,
             fma(t30, t30 * p.izz6, fma(t29, t29 * p.iyy6, t23 * (t23 * p.ixx6))),
         );
-        bodies[5][9] = t413;
+        *bodies_5_9 = t413;
         let t414 = t381 * t409;
         let t415 = t382 * t410;
         let t416 = t380 * t409;
@@ -8184,31 +8274,31 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t424 = t384 * t395;
         let t425 = t383 * t396;
         let t426 = t415 + fma(t380, t408, t414) - (t420 + t421);
-        bodies[5][22] = t426;
+        *bodies_5_22 = t426;
         let t427 = t417 + fma(t381, t411, t416) - (t422 + t423);
-        bodies[5][23] = t427;
+        *bodies_5_23 = t427;
         let t428 = fma(t382, t413, t418 + t419) + (t425 - t424);
-        bodies[5][24] = t428;
+        *bodies_5_24 = t428;
         let t429 = fma(p.m6, t383, fma(-t381, t397, t382 * t396));
-        bodies[5][25] = t429;
+        *bodies_5_25 = t429;
         let t430 = fma(-p.m6, t384, fma(t380, t397, t382 * t395));
-        bodies[5][26] = t430;
+        *bodies_5_26 = t430;
         let t431 = fma(p.m6, t385, -fma(t381, t395, t380 * t396));
-        bodies[5][27] = t431;
-        bodies[5][10] = fma(t388, t410, fma(t387, t409, t386 * t408))
+        *bodies_5_27 = t431;
+        *bodies_5_10 = fma(t388, t410, fma(t387, t409, t386 * t408))
             + fma(-t391, t396, t390 * t397)
             + (fma(-t382, t427, t381 * t428) - fma(t385, t430, t384 * t431));
-        bodies[5][11] = fma(t388, t412, fma(t387, t411, t386 * t409))
+        *bodies_5_11 = fma(t388, t412, fma(t387, t411, t386 * t409))
             - fma(t391, t395, t389 * t397)
             + (fma(-t380, t428, t382 * t426) + fma(-t383, t431, t385 * t429));
-        bodies[5][12] = fma(t388, t413, fma(t387, t412, t386 * t410))
+        *bodies_5_12 = fma(t388, t413, fma(t387, t412, t386 * t410))
             + fma(t389, t396, t390 * t395)
             + (fma(-t381, t426, t380 * t427) + fma(t384, t429, t383 * t430));
-        bodies[5][13] = fma(p.m6, t389, fma(-t387, t397, t388 * t396))
+        *bodies_5_13 = fma(p.m6, t389, fma(-t387, t397, t388 * t396))
             + fma(-t382, t430, t381 * t431);
-        bodies[5][14] = fma(p.m6, t390, fma(t386, t397, t388 * t395))
+        *bodies_5_14 = fma(p.m6, t390, fma(t386, t397, t388 * t395))
             + fma(-t380, t431, t382 * t429);
-        bodies[5][15] = fma(p.m6, t391, -fma(t387, t395, t386 * t396))
+        *bodies_5_15 = fma(p.m6, t391, -fma(t387, t395, t386 * t396))
             + fma(-t381, t429, t380 * t430);
         let t432 = t381 * t410;
         let t433 = t382 * t409;
@@ -8220,37 +8310,37 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t439 = t384 * t396;
         let t440 = t385 * t397;
         let t441 = T::lit(2.0) * (t438 + t439 - t440);
-        bodies[5][16] = t441 + (t434 + t434 - (t438 + t438));
-        bodies[5][17] = fma(t382, t408, -t418) + fma(-t382, t411, t419) + (t424 + t425);
-        bodies[5][18] = fma(-t381, t408, t416) + fma(t381, t413, -t417) - (t423 - t422);
-        bodies[5][19] = t441 + (t436 + t436 - (t439 + t439));
-        bodies[5][20] = fma(t380, t411, -t414) + fma(-t380, t413, t415) - (t421 - t420);
-        bodies[5][21] = t441 + (t437 + t437 + (t440 + t440));
+        *bodies_5_16 = t441 + (t434 + t434 - (t438 + t438));
+        *bodies_5_17 = fma(t382, t408, -t418) + fma(-t382, t411, t419) + (t424 + t425);
+        *bodies_5_18 = fma(-t381, t408, t416) + fma(t381, t413, -t417) - (t423 - t422);
+        *bodies_5_19 = t441 + (t436 + t436 - (t439 + t439));
+        *bodies_5_20 = fma(t380, t411, -t414) + fma(-t380, t413, t415) - (t421 - t420);
+        *bodies_5_21 = t441 + (t437 + t437 + (t440 + t440));
         let t442 = fma(-t25, t76, t368);
         let t443 = fma(t27, t76, t369);
         let t444 = fma(t29, t76, t370);
         let t445 = fma(t28, t444, t30 * t443);
-        joints[6][3] = -t445;
+        *joints_6_3 = -t445;
         let t446 = fma(t30, t442, t26 * t444);
-        joints[6][4] = -t446;
+        *joints_6_4 = -t446;
         let t447 = fma(-t28, t442, t26 * t443);
-        joints[6][5] = t447;
+        *joints_6_5 = t447;
         let t448 = fma(t28, t382, t30 * t381);
-        joints[6][6] = t448;
+        *joints_6_6 = t448;
         let t449 = fma(-t30, t380, t26 * t382);
-        joints[6][7] = t449;
+        *joints_6_7 = t449;
         let t450 = fma(t26, t381, t28 * t380);
-        joints[6][8] = -t450;
+        *joints_6_8 = -t450;
         let t451 = fma(t382, t446, t381 * t447) + fma(-t30, t384, t28 * t385);
-        joints[6][9] = t451;
+        *joints_6_9 = t451;
         let t452 = fma(-t30, t383, t26 * t385) - fma(t380, t447, t382 * t445);
-        joints[6][10] = t452;
+        *joints_6_10 = t452;
         let t453 = fma(-t380, t446, t381 * t445) + fma(-t28, t383, t26 * t384);
-        joints[6][11] = t453;
-        joints[6][12] = fma(t28, t388, t30 * t387) - fma(t382, t449, t381 * t450);
-        joints[6][13] = fma(-t30, t386, t26 * t388) + fma(t380, t450, t382 * t448);
-        joints[6][14] = fma(-t381, t448, t380 * t449) - fma(t26, t387, t28 * t386);
-        joints[6][15] = fma(t388, t446, t387 * t447) + fma(t28, t391, t30 * t390)
+        *joints_6_11 = t453;
+        *joints_6_12 = fma(t28, t388, t30 * t387) - fma(t382, t449, t381 * t450);
+        *joints_6_13 = fma(-t30, t386, t26 * t388) + fma(t380, t450, t382 * t448);
+        *joints_6_14 = fma(-t381, t448, t380 * t449) - fma(t26, t387, t28 * t386);
+        *joints_6_15 = fma(t388, t446, t387 * t447) + fma(t28, t391, t30 * t390)
             + (fma(-t382, t452, t381 * t453) + fma(-t385, t449, t384 * t450));
         [
             t380, t381, t382, t383, t384, t385, t386, t387, t388, t389, t390, t391, t442, t443,
@@ -8259,9 +8349,9 @@ pub fn linearisation_vectors<T: crate::Number>(
     };
     let [t464, t465, t516, t517, t518, t520, t521, t526, t527, t528, t529, t530, t531,
     t532, t533, t534, t535, t536, t537] = {
-        joints[6][16] = fma(-t30, t389, t26 * t391) - fma(t386, t447, t388 * t445)
+        *joints_6_16 = fma(-t30, t389, t26 * t391) - fma(t386, t447, t388 * t445)
             + (fma(-t380, t453, t382 * t451) + fma(t383, t450, t385 * t448));
-        joints[6][17] = fma(-t386, t446, t387 * t445) - fma(t26, t390, t28 * t389)
+        *joints_6_17 = fma(-t386, t446, t387 * t445) - fma(t26, t390, t28 * t389)
             + (fma(-t381, t451, t380 * t452) + fma(t384, t448, t383 * t449));
         let t454 = fma(dq7, t26, t380);
         let t455 = fma(-dq7, t28, t381);
@@ -8279,11 +8369,11 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t467 = fma(t34, p.l7, t443);
         let t468 = fma(t36, p.l7, t444);
         let t469 = p.m7 * t466;
-        bodies[6][1] = t469;
+        *bodies_6_1 = t469;
         let t470 = p.m7 * t467;
-        bodies[6][2] = -t470;
+        *bodies_6_2 = -t470;
         let t471 = p.m7 * t468;
-        bodies[6][3] = -t471;
+        *bodies_6_3 = -t471;
         let t472 = t31 * p.ixx7;
         let t473 = t32 * p.iyy7;
         let t474 = t26 * p.izz7;
@@ -8295,21 +8385,21 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t480 = t468 * t468;
         let t481 = t480 + (t478 + t479);
         let t482 = fma(p.m7, t481 - t478, fma(t26, t474, fma(t32, t473, t31 * t472)));
-        bodies[6][4] = t482;
+        *bodies_6_4 = t482;
         let t483 = fma(p.m7, t466 * t467, fma(-t28, t474, fma(t34, t473, t33 * t472)));
-        bodies[6][5] = t483;
+        *bodies_6_5 = t483;
         let t484 = fma(p.m7, t466 * t468, fma(t30, t474, fma(t36, t473, t35 * t472)));
-        bodies[6][6] = t484;
+        *bodies_6_6 = t484;
         let t485 = fma(p.m7, t481 - t479, fma(t28, t477, fma(t34, t476, t33 * t475)));
-        bodies[6][7] = t485;
+        *bodies_6_7 = t485;
         let t486 = fma(-p.m7, t467 * t468, fma(-t30, t477, fma(t36, t476, t35 * t475)));
-        bodies[6][8] = t486;
+        *bodies_6_8 = t486;
         let t487 = fma(
             p.m7,
             t481 - t480,
             fma(t30, t30 * p.izz7, fma(t36, t36 * p.iyy7, t35 * (t35 * p.ixx7))),
         );
-        bodies[6][9] = t487;
+        *bodies_6_9 = t487;
         let t488 = t455 * t483;
         let t489 = t456 * t484;
         let t490 = t454 * t483;
@@ -8323,31 +8413,31 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t498 = t458 * t469;
         let t499 = t457 * t470;
         let t500 = t489 + fma(t454, t482, t488) - (t494 + t495);
-        bodies[6][22] = t500;
+        *bodies_6_22 = t500;
         let t501 = t491 + fma(t455, t485, t490) - (t496 + t497);
-        bodies[6][23] = t501;
+        *bodies_6_23 = t501;
         let t502 = fma(t456, t487, t492 + t493) + (t499 - t498);
-        bodies[6][24] = t502;
+        *bodies_6_24 = t502;
         let t503 = fma(p.m7, t457, fma(-t455, t471, t456 * t470));
-        bodies[6][25] = t503;
+        *bodies_6_25 = t503;
         let t504 = fma(-p.m7, t458, fma(t454, t471, t456 * t469));
-        bodies[6][26] = t504;
+        *bodies_6_26 = t504;
         let t505 = fma(p.m7, t459, -fma(t455, t469, t454 * t470));
-        bodies[6][27] = t505;
-        bodies[6][10] = fma(t462, t484, fma(t461, t483, t460 * t482))
+        *bodies_6_27 = t505;
+        *bodies_6_10 = fma(t462, t484, fma(t461, t483, t460 * t482))
             + fma(-t465, t470, t464 * t471)
             + (fma(-t456, t501, t455 * t502) - fma(t459, t504, t458 * t505));
-        bodies[6][11] = fma(t462, t486, fma(t461, t485, t460 * t483))
+        *bodies_6_11 = fma(t462, t486, fma(t461, t485, t460 * t483))
             - fma(t465, t469, t463 * t471)
             + (fma(-t454, t502, t456 * t500) + fma(-t457, t505, t459 * t503));
-        bodies[6][12] = fma(t462, t487, fma(t461, t486, t460 * t484))
+        *bodies_6_12 = fma(t462, t487, fma(t461, t486, t460 * t484))
             + fma(t463, t470, t464 * t469)
             + (fma(-t455, t500, t454 * t501) + fma(t458, t503, t457 * t504));
-        bodies[6][13] = fma(p.m7, t463, fma(-t461, t471, t462 * t470))
+        *bodies_6_13 = fma(p.m7, t463, fma(-t461, t471, t462 * t470))
             + fma(-t456, t504, t455 * t505);
-        bodies[6][14] = fma(p.m7, t464, fma(t460, t471, t462 * t469))
+        *bodies_6_14 = fma(p.m7, t464, fma(t460, t471, t462 * t469))
             + fma(-t454, t505, t456 * t503);
-        bodies[6][15] = fma(p.m7, t465, -fma(t461, t469, t460 * t470))
+        *bodies_6_15 = fma(p.m7, t465, -fma(t461, t469, t460 * t470))
             + fma(-t455, t503, t454 * t504);
         let t506 = t455 * t484;
         let t507 = t456 * t483;
@@ -8359,41 +8449,41 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t513 = t458 * t470;
         let t514 = t459 * t471;
         let t515 = T::lit(2.0) * (t512 + t513 - t514);
-        bodies[6][16] = t515 + (t508 + t508 - (t512 + t512));
-        bodies[6][17] = fma(t456, t482, -t492) + fma(-t456, t485, t493) + (t498 + t499);
-        bodies[6][18] = fma(-t455, t482, t490) + fma(t455, t487, -t491) - (t497 - t496);
-        bodies[6][19] = t515 + (t510 + t510 - (t513 + t513));
-        bodies[6][20] = fma(t454, t485, -t488) + fma(-t454, t487, t489) - (t495 - t494);
-        bodies[6][21] = t515 + (t511 + t511 + (t514 + t514));
+        *bodies_6_16 = t515 + (t508 + t508 - (t512 + t512));
+        *bodies_6_17 = fma(t456, t482, -t492) + fma(-t456, t485, t493) + (t498 + t499);
+        *bodies_6_18 = fma(-t455, t482, t490) + fma(t455, t487, -t491) - (t497 - t496);
+        *bodies_6_19 = t515 + (t510 + t510 - (t513 + t513));
+        *bodies_6_20 = fma(t454, t485, -t488) + fma(-t454, t487, t489) - (t495 - t494);
+        *bodies_6_21 = t515 + (t511 + t511 + (t514 + t514));
         let t516 = fma(-t32, t77, t442);
         let t517 = fma(t34, t77, t443);
         let t518 = fma(t36, t77, t444);
         let t519 = fma(-t35, t517, t33 * t518);
-        joints[7][3] = t519;
+        *joints_7_3 = t519;
         let t520 = fma(t35, t516, t31 * t518);
-        joints[7][4] = -t520;
+        *joints_7_4 = -t520;
         let t521 = fma(t31, t517, t33 * t516);
-        joints[7][5] = t521;
+        *joints_7_5 = t521;
         let t522 = fma(-t33, t456, t35 * t455);
-        joints[7][6] = t522;
+        *joints_7_6 = t522;
         let t523 = fma(-t35, t454, t31 * t456);
-        joints[7][7] = t523;
+        *joints_7_7 = t523;
         let t524 = fma(-t31, t455, t33 * t454);
-        joints[7][8] = t524;
+        *joints_7_8 = t524;
         let t525 = fma(t456, t520, t455 * t521) - fma(t33, t459, t35 * t458);
-        joints[7][9] = t525;
+        *joints_7_9 = t525;
         let t526 = fma(-t454, t521, t456 * t519) + fma(-t35, t457, t31 * t459);
-        joints[7][10] = t526;
+        *joints_7_10 = t526;
         let t527 = fma(t31, t458, t33 * t457) - fma(t455, t519, t454 * t520);
-        joints[7][11] = t527;
-        joints[7][12] = fma(-t33, t462, t35 * t461) + fma(-t456, t523, t455 * t524);
-        joints[7][13] = fma(-t35, t460, t31 * t462) + fma(-t454, t524, t456 * t522);
-        joints[7][14] = fma(-t31, t461, t33 * t460) + fma(-t455, t522, t454 * t523);
-        joints[7][15] = fma(t462, t520, t461 * t521) + fma(-t33, t465, t35 * t464)
+        *joints_7_11 = t527;
+        *joints_7_12 = fma(-t33, t462, t35 * t461) + fma(-t456, t523, t455 * t524);
+        *joints_7_13 = fma(-t35, t460, t31 * t462) + fma(-t454, t524, t456 * t522);
+        *joints_7_14 = fma(-t31, t461, t33 * t460) + fma(-t455, t522, t454 * t523);
+        *joints_7_15 = fma(t462, t520, t461 * t521) + fma(-t33, t465, t35 * t464)
             + (fma(-t456, t526, t455 * t527) - fma(t459, t523, t458 * t524));
-        joints[7][16] = fma(-t460, t521, t462 * t519) + fma(-t35, t463, t31 * t465)
+        *joints_7_16 = fma(-t460, t521, t462 * t519) + fma(-t35, t463, t31 * t465)
             + (fma(-t454, t527, t456 * t525) + fma(-t457, t524, t459 * t522));
-        joints[7][17] = fma(-t31, t464, t33 * t463) - fma(t461, t519, t460 * t520)
+        *joints_7_17 = fma(-t31, t464, t33 * t463) - fma(t461, t519, t460 * t520)
             + (fma(-t455, t525, t454 * t526) + fma(t458, t522, t457 * t523));
         let t528 = fma(dq8, t31, t454);
         let t529 = fma(dq8, t33, t455);
@@ -8418,11 +8508,11 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t541 = fma(t39, p.l8, t517);
         let t542 = fma(t41, p.l8, t518);
         let t543 = p.m8 * t540;
-        bodies[7][1] = t543;
+        *bodies_7_1 = t543;
         let t544 = p.m8 * t541;
-        bodies[7][2] = -t544;
+        *bodies_7_2 = -t544;
         let t545 = p.m8 * t542;
-        bodies[7][3] = -t545;
+        *bodies_7_3 = -t545;
         let t546 = t31 * p.ixx8;
         let t547 = t37 * p.iyy8;
         let t548 = t38 * p.izz8;
@@ -8434,21 +8524,21 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t554 = t542 * t542;
         let t555 = t554 + (t552 + t553);
         let t556 = fma(p.m8, t555 - t552, fma(t38, t548, fma(t37, t547, t31 * t546)));
-        bodies[7][4] = t556;
+        *bodies_7_4 = t556;
         let t557 = fma(p.m8, t540 * t541, fma(-t40, t548, fma(t39, t547, t33 * t546)));
-        bodies[7][5] = t557;
+        *bodies_7_5 = t557;
         let t558 = fma(p.m8, t540 * t542, fma(t42, t548, fma(t41, t547, t35 * t546)));
-        bodies[7][6] = t558;
+        *bodies_7_6 = t558;
         let t559 = fma(p.m8, t555 - t553, fma(t40, t551, fma(t39, t550, t33 * t549)));
-        bodies[7][7] = t559;
+        *bodies_7_7 = t559;
         let t560 = fma(-p.m8, t541 * t542, fma(-t42, t551, fma(t41, t550, t35 * t549)));
-        bodies[7][8] = t560;
+        *bodies_7_8 = t560;
         let t561 = fma(
             p.m8,
             t555 - t554,
             fma(t42, t42 * p.izz8, fma(t41, t41 * p.iyy8, t35 * (t35 * p.ixx8))),
         );
-        bodies[7][9] = t561;
+        *bodies_7_9 = t561;
         let t562 = t529 * t557;
         let t563 = t530 * t558;
         let t564 = t528 * t557;
@@ -8462,31 +8552,31 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t572 = t532 * t543;
         let t573 = t531 * t544;
         let t574 = t563 + fma(t528, t556, t562) - (t568 + t569);
-        bodies[7][22] = t574;
+        *bodies_7_22 = t574;
         let t575 = t565 + fma(t529, t559, t564) - (t570 + t571);
-        bodies[7][23] = t575;
+        *bodies_7_23 = t575;
         let t576 = fma(t530, t561, t566 + t567) + (t573 - t572);
-        bodies[7][24] = t576;
+        *bodies_7_24 = t576;
         let t577 = fma(p.m8, t531, fma(-t529, t545, t530 * t544));
-        bodies[7][25] = t577;
+        *bodies_7_25 = t577;
         let t578 = fma(-p.m8, t532, fma(t528, t545, t530 * t543));
-        bodies[7][26] = t578;
+        *bodies_7_26 = t578;
         let t579 = fma(p.m8, t533, -fma(t529, t543, t528 * t544));
-        bodies[7][27] = t579;
-        bodies[7][10] = fma(t536, t558, fma(t535, t557, t534 * t556))
+        *bodies_7_27 = t579;
+        *bodies_7_10 = fma(t536, t558, fma(t535, t557, t534 * t556))
             + fma(-t539, t544, t538 * t545)
             + (fma(-t530, t575, t529 * t576) - fma(t533, t578, t532 * t579));
-        bodies[7][11] = fma(t536, t560, fma(t535, t559, t534 * t557))
+        *bodies_7_11 = fma(t536, t560, fma(t535, t559, t534 * t557))
             - fma(t539, t543, t537 * t545)
             + (fma(-t528, t576, t530 * t574) + fma(-t531, t579, t533 * t577));
-        bodies[7][12] = fma(t536, t561, fma(t535, t560, t534 * t558))
+        *bodies_7_12 = fma(t536, t561, fma(t535, t560, t534 * t558))
             + fma(t537, t544, t538 * t543)
             + (fma(-t529, t574, t528 * t575) + fma(t532, t577, t531 * t578));
-        bodies[7][13] = fma(p.m8, t537, fma(-t535, t545, t536 * t544))
+        *bodies_7_13 = fma(p.m8, t537, fma(-t535, t545, t536 * t544))
             + fma(-t530, t578, t529 * t579);
-        bodies[7][14] = fma(p.m8, t538, fma(t534, t545, t536 * t543))
+        *bodies_7_14 = fma(p.m8, t538, fma(t534, t545, t536 * t543))
             + fma(-t528, t579, t530 * t577);
-        bodies[7][15] = fma(p.m8, t539, -fma(t535, t543, t534 * t544))
+        *bodies_7_15 = fma(p.m8, t539, -fma(t535, t543, t534 * t544))
             + fma(-t529, t577, t528 * t578);
         let t580 = t529 * t558;
         let t581 = t530 * t557;
@@ -8498,41 +8588,41 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t587 = t532 * t544;
         let t588 = t533 * t545;
         let t589 = T::lit(2.0) * (t586 + t587 - t588);
-        bodies[7][16] = t589 + (t582 + t582 - (t586 + t586));
-        bodies[7][17] = fma(t530, t556, -t566) + fma(-t530, t559, t567) + (t572 + t573);
-        bodies[7][18] = fma(-t529, t556, t564) + fma(t529, t561, -t565) - (t571 - t570);
-        bodies[7][19] = t589 + (t584 + t584 - (t587 + t587));
-        bodies[7][20] = fma(t528, t559, -t562) + fma(-t528, t561, t563) - (t569 - t568);
-        bodies[7][21] = t589 + (t585 + t585 + (t588 + t588));
+        *bodies_7_16 = t589 + (t582 + t582 - (t586 + t586));
+        *bodies_7_17 = fma(t530, t556, -t566) + fma(-t530, t559, t567) + (t572 + t573);
+        *bodies_7_18 = fma(-t529, t556, t564) + fma(t529, t561, -t565) - (t571 - t570);
+        *bodies_7_19 = t589 + (t584 + t584 - (t587 + t587));
+        *bodies_7_20 = fma(t528, t559, -t562) + fma(-t528, t561, t563) - (t569 - t568);
+        *bodies_7_21 = t589 + (t585 + t585 + (t588 + t588));
         let t590 = fma(-t37, t78, t516);
         let t591 = fma(t39, t78, t517);
         let t592 = fma(t41, t78, t518);
         let t593 = fma(t40, t592, t42 * t591);
-        joints[8][3] = -t593;
+        *joints_8_3 = -t593;
         let t594 = fma(t42, t590, t38 * t592);
-        joints[8][4] = -t594;
+        *joints_8_4 = -t594;
         let t595 = fma(-t40, t590, t38 * t591);
-        joints[8][5] = t595;
+        *joints_8_5 = t595;
         let t596 = fma(t40, t530, t42 * t529);
-        joints[8][6] = t596;
+        *joints_8_6 = t596;
         let t597 = fma(-t42, t528, t38 * t530);
-        joints[8][7] = t597;
+        *joints_8_7 = t597;
         let t598 = fma(t38, t529, t40 * t528);
-        joints[8][8] = -t598;
+        *joints_8_8 = -t598;
         let t599 = fma(t530, t594, t529 * t595) + fma(-t42, t532, t40 * t533);
-        joints[8][9] = t599;
+        *joints_8_9 = t599;
         let t600 = fma(-t42, t531, t38 * t533) - fma(t528, t595, t530 * t593);
-        joints[8][10] = t600;
+        *joints_8_10 = t600;
         let t601 = fma(-t528, t594, t529 * t593) + fma(-t40, t531, t38 * t532);
-        joints[8][11] = t601;
-        joints[8][12] = fma(t40, t536, t42 * t535) - fma(t530, t597, t529 * t598);
-        joints[8][13] = fma(-t42, t534, t38 * t536) + fma(t528, t598, t530 * t596);
-        joints[8][14] = fma(-t529, t596, t528 * t597) - fma(t38, t535, t40 * t534);
-        joints[8][15] = fma(t536, t594, t535 * t595) + fma(t40, t539, t42 * t538)
+        *joints_8_11 = t601;
+        *joints_8_12 = fma(t40, t536, t42 * t535) - fma(t530, t597, t529 * t598);
+        *joints_8_13 = fma(-t42, t534, t38 * t536) + fma(t528, t598, t530 * t596);
+        *joints_8_14 = fma(-t529, t596, t528 * t597) - fma(t38, t535, t40 * t534);
+        *joints_8_15 = fma(t536, t594, t535 * t595) + fma(t40, t539, t42 * t538)
             + (fma(-t530, t600, t529 * t601) + fma(-t533, t597, t532 * t598));
-        joints[8][16] = fma(-t42, t537, t38 * t539) - fma(t534, t595, t536 * t593)
+        *joints_8_16 = fma(-t42, t537, t38 * t539) - fma(t534, t595, t536 * t593)
             + (fma(-t528, t601, t530 * t599) + fma(t531, t598, t533 * t596));
-        joints[8][17] = fma(-t534, t594, t535 * t593) - fma(t38, t538, t40 * t537)
+        *joints_8_17 = fma(-t534, t594, t535 * t593) - fma(t38, t538, t40 * t537)
             + (fma(-t529, t599, t528 * t600) + fma(t532, t596, t531 * t597));
         let t602 = fma(dq9, t38, t528);
         let t603 = fma(-dq9, t40, t529);
@@ -8550,11 +8640,11 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t615 = fma(t46, p.l9, t591);
         let t616 = fma(t48, p.l9, t592);
         let t617 = p.m9 * t614;
-        bodies[8][1] = t617;
+        *bodies_8_1 = t617;
         let t618 = p.m9 * t615;
-        bodies[8][2] = -t618;
+        *bodies_8_2 = -t618;
         let t619 = p.m9 * t616;
-        bodies[8][3] = -t619;
+        *bodies_8_3 = -t619;
         let t620 = t43 * p.ixx9;
         [
             t590, t591, t592, t602, t603, t604, t605, t606, t607, t608, t609, t610, t611, t612,
@@ -8574,21 +8664,21 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t628 = t616 * t616;
         let t629 = t628 + (t626 + t627);
         let t630 = fma(p.m9, t629 - t626, fma(t38, t622, fma(t44, t621, t43 * t620)));
-        bodies[8][4] = t630;
+        *bodies_8_4 = t630;
         let t631 = fma(p.m9, t614 * t615, fma(-t40, t622, fma(t46, t621, t45 * t620)));
-        bodies[8][5] = t631;
+        *bodies_8_5 = t631;
         let t632 = fma(p.m9, t614 * t616, fma(t42, t622, fma(t48, t621, t47 * t620)));
-        bodies[8][6] = t632;
+        *bodies_8_6 = t632;
         let t633 = fma(p.m9, t629 - t627, fma(t40, t625, fma(t46, t624, t45 * t623)));
-        bodies[8][7] = t633;
+        *bodies_8_7 = t633;
         let t634 = fma(-p.m9, t615 * t616, fma(-t42, t625, fma(t48, t624, t47 * t623)));
-        bodies[8][8] = t634;
+        *bodies_8_8 = t634;
         let t635 = fma(
             p.m9,
             t629 - t628,
             fma(t42, t42 * p.izz9, fma(t48, t48 * p.iyy9, t47 * (t47 * p.ixx9))),
         );
-        bodies[8][9] = t635;
+        *bodies_8_9 = t635;
         let t636 = t603 * t631;
         let t637 = t604 * t632;
         let t638 = t602 * t631;
@@ -8602,31 +8692,31 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t646 = t606 * t617;
         let t647 = t605 * t618;
         let t648 = t637 + fma(t602, t630, t636) - (t642 + t643);
-        bodies[8][22] = t648;
+        *bodies_8_22 = t648;
         let t649 = t639 + fma(t603, t633, t638) - (t644 + t645);
-        bodies[8][23] = t649;
+        *bodies_8_23 = t649;
         let t650 = fma(t604, t635, t640 + t641) + (t647 - t646);
-        bodies[8][24] = t650;
+        *bodies_8_24 = t650;
         let t651 = fma(p.m9, t605, fma(-t603, t619, t604 * t618));
-        bodies[8][25] = t651;
+        *bodies_8_25 = t651;
         let t652 = fma(-p.m9, t606, fma(t602, t619, t604 * t617));
-        bodies[8][26] = t652;
+        *bodies_8_26 = t652;
         let t653 = fma(p.m9, t607, -fma(t603, t617, t602 * t618));
-        bodies[8][27] = t653;
-        bodies[8][10] = fma(t610, t632, fma(t609, t631, t608 * t630))
+        *bodies_8_27 = t653;
+        *bodies_8_10 = fma(t610, t632, fma(t609, t631, t608 * t630))
             + fma(-t613, t618, t612 * t619)
             + (fma(-t604, t649, t603 * t650) - fma(t607, t652, t606 * t653));
-        bodies[8][11] = fma(t610, t634, fma(t609, t633, t608 * t631))
+        *bodies_8_11 = fma(t610, t634, fma(t609, t633, t608 * t631))
             - fma(t613, t617, t611 * t619)
             + (fma(-t602, t650, t604 * t648) + fma(-t605, t653, t607 * t651));
-        bodies[8][12] = fma(t610, t635, fma(t609, t634, t608 * t632))
+        *bodies_8_12 = fma(t610, t635, fma(t609, t634, t608 * t632))
             + fma(t611, t618, t612 * t617)
             + (fma(-t603, t648, t602 * t649) + fma(t606, t651, t605 * t652));
-        bodies[8][13] = fma(p.m9, t611, fma(-t609, t619, t610 * t618))
+        *bodies_8_13 = fma(p.m9, t611, fma(-t609, t619, t610 * t618))
             + fma(-t604, t652, t603 * t653);
-        bodies[8][14] = fma(p.m9, t612, fma(t608, t619, t610 * t617))
+        *bodies_8_14 = fma(p.m9, t612, fma(t608, t619, t610 * t617))
             + fma(-t602, t653, t604 * t651);
-        bodies[8][15] = fma(p.m9, t613, -fma(t609, t617, t608 * t618))
+        *bodies_8_15 = fma(p.m9, t613, -fma(t609, t617, t608 * t618))
             + fma(-t603, t651, t602 * t652);
         let t654 = t603 * t632;
         let t655 = t604 * t631;
@@ -8638,41 +8728,41 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t661 = t606 * t618;
         let t662 = t607 * t619;
         let t663 = T::lit(2.0) * (t660 + t661 - t662);
-        bodies[8][16] = t663 + (t656 + t656 - (t660 + t660));
-        bodies[8][17] = fma(t604, t630, -t640) + fma(-t604, t633, t641) + (t646 + t647);
-        bodies[8][18] = fma(-t603, t630, t638) + fma(t603, t635, -t639) - (t645 - t644);
-        bodies[8][19] = t663 + (t658 + t658 - (t661 + t661));
-        bodies[8][20] = fma(t602, t633, -t636) + fma(-t602, t635, t637) - (t643 - t642);
-        bodies[8][21] = t663 + (t659 + t659 + (t662 + t662));
+        *bodies_8_16 = t663 + (t656 + t656 - (t660 + t660));
+        *bodies_8_17 = fma(t604, t630, -t640) + fma(-t604, t633, t641) + (t646 + t647);
+        *bodies_8_18 = fma(-t603, t630, t638) + fma(t603, t635, -t639) - (t645 - t644);
+        *bodies_8_19 = t663 + (t658 + t658 - (t661 + t661));
+        *bodies_8_20 = fma(t602, t633, -t636) + fma(-t602, t635, t637) - (t643 - t642);
+        *bodies_8_21 = t663 + (t659 + t659 + (t662 + t662));
         let t664 = fma(-t44, t79, t590);
         let t665 = fma(t46, t79, t591);
         let t666 = fma(t48, t79, t592);
         let t667 = fma(-t47, t665, t45 * t666);
-        joints[9][3] = t667;
+        *joints_9_3 = t667;
         let t668 = fma(t47, t664, t43 * t666);
-        joints[9][4] = -t668;
+        *joints_9_4 = -t668;
         let t669 = fma(t43, t665, t45 * t664);
-        joints[9][5] = t669;
+        *joints_9_5 = t669;
         let t670 = fma(-t45, t604, t47 * t603);
-        joints[9][6] = t670;
+        *joints_9_6 = t670;
         let t671 = fma(-t47, t602, t43 * t604);
-        joints[9][7] = t671;
+        *joints_9_7 = t671;
         let t672 = fma(-t43, t603, t45 * t602);
-        joints[9][8] = t672;
+        *joints_9_8 = t672;
         let t673 = fma(t604, t668, t603 * t669) - fma(t45, t607, t47 * t606);
-        joints[9][9] = t673;
+        *joints_9_9 = t673;
         let t674 = fma(-t602, t669, t604 * t667) + fma(-t47, t605, t43 * t607);
-        joints[9][10] = t674;
+        *joints_9_10 = t674;
         let t675 = fma(t43, t606, t45 * t605) - fma(t603, t667, t602 * t668);
-        joints[9][11] = t675;
-        joints[9][12] = fma(-t45, t610, t47 * t609) + fma(-t604, t671, t603 * t672);
-        joints[9][13] = fma(-t47, t608, t43 * t610) + fma(-t602, t672, t604 * t670);
-        joints[9][14] = fma(-t43, t609, t45 * t608) + fma(-t603, t670, t602 * t671);
-        joints[9][15] = fma(t610, t668, t609 * t669) + fma(-t45, t613, t47 * t612)
+        *joints_9_11 = t675;
+        *joints_9_12 = fma(-t45, t610, t47 * t609) + fma(-t604, t671, t603 * t672);
+        *joints_9_13 = fma(-t47, t608, t43 * t610) + fma(-t602, t672, t604 * t670);
+        *joints_9_14 = fma(-t43, t609, t45 * t608) + fma(-t603, t670, t602 * t671);
+        *joints_9_15 = fma(t610, t668, t609 * t669) + fma(-t45, t613, t47 * t612)
             + (fma(-t604, t674, t603 * t675) - fma(t607, t671, t606 * t672));
-        joints[9][16] = fma(-t608, t669, t610 * t667) + fma(-t47, t611, t43 * t613)
+        *joints_9_16 = fma(-t608, t669, t610 * t667) + fma(-t47, t611, t43 * t613)
             + (fma(-t602, t675, t604 * t673) + fma(-t605, t672, t607 * t670));
-        joints[9][17] = fma(-t43, t612, t45 * t611) - fma(t609, t667, t608 * t668)
+        *joints_9_17 = fma(-t43, t612, t45 * t611) - fma(t609, t667, t608 * t668)
             + (fma(-t603, t673, t602 * t674) + fma(t606, t670, t605 * t671));
         let t676 = fma(dq10, t43, t602);
         let t677 = fma(dq10, t45, t603);
@@ -8690,11 +8780,11 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t689 = fma(t51, p.l10, t665);
         let t690 = fma(t53, p.l10, t666);
         let t691 = p.m10 * t688;
-        bodies[9][1] = t691;
+        *bodies_9_1 = t691;
         let t692 = p.m10 * t689;
-        bodies[9][2] = -t692;
+        *bodies_9_2 = -t692;
         let t693 = p.m10 * t690;
-        bodies[9][3] = -t693;
+        *bodies_9_3 = -t693;
         let t694 = t43 * p.ixx10;
         let t695 = t49 * p.iyy10;
         let t696 = t50 * p.izz10;
@@ -8706,7 +8796,7 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t702 = t690 * t690;
         let t703 = t702 + (t700 + t701);
         let t704 = fma(p.m10, t703 - t700, fma(t50, t696, fma(t49, t695, t43 * t694)));
-        bodies[9][4] = t704;
+        *bodies_9_4 = t704;
         let t705 = fma(p.m10, t688 * t689, fma(-t52, t696, fma(t51, t695, t45 * t694)));
         [
             t664, t665, t666, t676, t677, t678, t679, t680, t681, t682, t683, t684, t685, t686,
@@ -8717,19 +8807,19 @@ pub fn linearisation_vectors<T: crate::Number>(
     let [t738, t739, t740, t750, t751, t752, t753, t754, t755, t756, t757, t758, t759,
     t760, t761, t765, t766, t767, t778, t779, t780, t781, t782, t783, t784, t785, t786,
     ] = {
-        bodies[9][5] = t705;
+        *bodies_9_5 = t705;
         let t706 = fma(p.m10, t688 * t690, fma(t54, t696, fma(t53, t695, t47 * t694)));
-        bodies[9][6] = t706;
+        *bodies_9_6 = t706;
         let t707 = fma(p.m10, t703 - t701, fma(t52, t699, fma(t51, t698, t45 * t697)));
-        bodies[9][7] = t707;
+        *bodies_9_7 = t707;
         let t708 = fma(-p.m10, t689 * t690, fma(-t54, t699, fma(t53, t698, t47 * t697)));
-        bodies[9][8] = t708;
+        *bodies_9_8 = t708;
         let t709 = fma(
             p.m10,
             t703 - t702,
             fma(t54, t54 * p.izz10, fma(t53, t53 * p.iyy10, t47 * (t47 * p.ixx10))),
         );
-        bodies[9][9] = t709;
+        *bodies_9_9 = t709;
         let t710 = t677 * t705;
         let t711 = t678 * t706;
         let t712 = t676 * t705;
@@ -8743,31 +8833,31 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t720 = t680 * t691;
         let t721 = t679 * t692;
         let t722 = t711 + fma(t676, t704, t710) - (t716 + t717);
-        bodies[9][22] = t722;
+        *bodies_9_22 = t722;
         let t723 = t713 + fma(t677, t707, t712) - (t718 + t719);
-        bodies[9][23] = t723;
+        *bodies_9_23 = t723;
         let t724 = fma(t678, t709, t714 + t715) + (t721 - t720);
-        bodies[9][24] = t724;
+        *bodies_9_24 = t724;
         let t725 = fma(p.m10, t679, fma(-t677, t693, t678 * t692));
-        bodies[9][25] = t725;
+        *bodies_9_25 = t725;
         let t726 = fma(-p.m10, t680, fma(t676, t693, t678 * t691));
-        bodies[9][26] = t726;
+        *bodies_9_26 = t726;
         let t727 = fma(p.m10, t681, -fma(t677, t691, t676 * t692));
-        bodies[9][27] = t727;
-        bodies[9][10] = fma(t684, t706, fma(t683, t705, t682 * t704))
+        *bodies_9_27 = t727;
+        *bodies_9_10 = fma(t684, t706, fma(t683, t705, t682 * t704))
             + fma(-t687, t692, t686 * t693)
             + (fma(-t678, t723, t677 * t724) - fma(t681, t726, t680 * t727));
-        bodies[9][11] = fma(t684, t708, fma(t683, t707, t682 * t705))
+        *bodies_9_11 = fma(t684, t708, fma(t683, t707, t682 * t705))
             - fma(t687, t691, t685 * t693)
             + (fma(-t676, t724, t678 * t722) + fma(-t679, t727, t681 * t725));
-        bodies[9][12] = fma(t684, t709, fma(t683, t708, t682 * t706))
+        *bodies_9_12 = fma(t684, t709, fma(t683, t708, t682 * t706))
             + fma(t685, t692, t686 * t691)
             + (fma(-t677, t722, t676 * t723) + fma(t680, t725, t679 * t726));
-        bodies[9][13] = fma(p.m10, t685, fma(-t683, t693, t684 * t692))
+        *bodies_9_13 = fma(p.m10, t685, fma(-t683, t693, t684 * t692))
             + fma(-t678, t726, t677 * t727);
-        bodies[9][14] = fma(p.m10, t686, fma(t682, t693, t684 * t691))
+        *bodies_9_14 = fma(p.m10, t686, fma(t682, t693, t684 * t691))
             + fma(-t676, t727, t678 * t725);
-        bodies[9][15] = fma(p.m10, t687, -fma(t683, t691, t682 * t692))
+        *bodies_9_15 = fma(p.m10, t687, -fma(t683, t691, t682 * t692))
             + fma(-t677, t725, t676 * t726);
         let t728 = t677 * t706;
         let t729 = t678 * t705;
@@ -8779,41 +8869,41 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t735 = t680 * t692;
         let t736 = t681 * t693;
         let t737 = T::lit(2.0) * (t734 + t735 - t736);
-        bodies[9][16] = t737 + (t730 + t730 - (t734 + t734));
-        bodies[9][17] = fma(t678, t704, -t714) + fma(-t678, t707, t715) + (t720 + t721);
-        bodies[9][18] = fma(-t677, t704, t712) + fma(t677, t709, -t713) - (t719 - t718);
-        bodies[9][19] = t737 + (t732 + t732 - (t735 + t735));
-        bodies[9][20] = fma(t676, t707, -t710) + fma(-t676, t709, t711) - (t717 - t716);
-        bodies[9][21] = t737 + (t733 + t733 + (t736 + t736));
+        *bodies_9_16 = t737 + (t730 + t730 - (t734 + t734));
+        *bodies_9_17 = fma(t678, t704, -t714) + fma(-t678, t707, t715) + (t720 + t721);
+        *bodies_9_18 = fma(-t677, t704, t712) + fma(t677, t709, -t713) - (t719 - t718);
+        *bodies_9_19 = t737 + (t732 + t732 - (t735 + t735));
+        *bodies_9_20 = fma(t676, t707, -t710) + fma(-t676, t709, t711) - (t717 - t716);
+        *bodies_9_21 = t737 + (t733 + t733 + (t736 + t736));
         let t738 = fma(-t49, t80, t664);
         let t739 = fma(t51, t80, t665);
         let t740 = fma(t53, t80, t666);
         let t741 = fma(t52, t740, t54 * t739);
-        joints[10][3] = -t741;
+        *joints_10_3 = -t741;
         let t742 = fma(t54, t738, t50 * t740);
-        joints[10][4] = -t742;
+        *joints_10_4 = -t742;
         let t743 = fma(-t52, t738, t50 * t739);
-        joints[10][5] = t743;
+        *joints_10_5 = t743;
         let t744 = fma(t52, t678, t54 * t677);
-        joints[10][6] = t744;
+        *joints_10_6 = t744;
         let t745 = fma(-t54, t676, t50 * t678);
-        joints[10][7] = t745;
+        *joints_10_7 = t745;
         let t746 = fma(t50, t677, t52 * t676);
-        joints[10][8] = -t746;
+        *joints_10_8 = -t746;
         let t747 = fma(t678, t742, t677 * t743) + fma(-t54, t680, t52 * t681);
-        joints[10][9] = t747;
+        *joints_10_9 = t747;
         let t748 = fma(-t54, t679, t50 * t681) - fma(t676, t743, t678 * t741);
-        joints[10][10] = t748;
+        *joints_10_10 = t748;
         let t749 = fma(-t676, t742, t677 * t741) + fma(-t52, t679, t50 * t680);
-        joints[10][11] = t749;
-        joints[10][12] = fma(t52, t684, t54 * t683) - fma(t678, t745, t677 * t746);
-        joints[10][13] = fma(-t54, t682, t50 * t684) + fma(t676, t746, t678 * t744);
-        joints[10][14] = fma(-t677, t744, t676 * t745) - fma(t50, t683, t52 * t682);
-        joints[10][15] = fma(t684, t742, t683 * t743) + fma(t52, t687, t54 * t686)
+        *joints_10_11 = t749;
+        *joints_10_12 = fma(t52, t684, t54 * t683) - fma(t678, t745, t677 * t746);
+        *joints_10_13 = fma(-t54, t682, t50 * t684) + fma(t676, t746, t678 * t744);
+        *joints_10_14 = fma(-t677, t744, t676 * t745) - fma(t50, t683, t52 * t682);
+        *joints_10_15 = fma(t684, t742, t683 * t743) + fma(t52, t687, t54 * t686)
             + (fma(-t678, t748, t677 * t749) + fma(-t681, t745, t680 * t746));
-        joints[10][16] = fma(-t54, t685, t50 * t687) - fma(t682, t743, t684 * t741)
+        *joints_10_16 = fma(-t54, t685, t50 * t687) - fma(t682, t743, t684 * t741)
             + (fma(-t676, t749, t678 * t747) + fma(t679, t746, t681 * t744));
-        joints[10][17] = fma(-t682, t742, t683 * t741) - fma(t50, t686, t52 * t685)
+        *joints_10_17 = fma(-t682, t742, t683 * t741) - fma(t50, t686, t52 * t685)
             + (fma(-t677, t747, t676 * t748) + fma(t680, t744, t679 * t745));
         let t750 = fma(dq11, t50, t676);
         let t751 = fma(-dq11, t52, t677);
@@ -8831,11 +8921,11 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t763 = fma(t58, p.l11, t739);
         let t764 = fma(t60, p.l11, t740);
         let t765 = p.m11 * t762;
-        bodies[10][1] = t765;
+        *bodies_10_1 = t765;
         let t766 = p.m11 * t763;
-        bodies[10][2] = -t766;
+        *bodies_10_2 = -t766;
         let t767 = p.m11 * t764;
-        bodies[10][3] = -t767;
+        *bodies_10_3 = -t767;
         let t768 = t55 * p.ixx11;
         let t769 = t56 * p.iyy11;
         let t770 = t50 * p.izz11;
@@ -8847,21 +8937,21 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t776 = t764 * t764;
         let t777 = t776 + (t774 + t775);
         let t778 = fma(p.m11, t777 - t774, fma(t50, t770, fma(t56, t769, t55 * t768)));
-        bodies[10][4] = t778;
+        *bodies_10_4 = t778;
         let t779 = fma(p.m11, t762 * t763, fma(-t52, t770, fma(t58, t769, t57 * t768)));
-        bodies[10][5] = t779;
+        *bodies_10_5 = t779;
         let t780 = fma(p.m11, t762 * t764, fma(t54, t770, fma(t60, t769, t59 * t768)));
-        bodies[10][6] = t780;
+        *bodies_10_6 = t780;
         let t781 = fma(p.m11, t777 - t775, fma(t52, t773, fma(t58, t772, t57 * t771)));
-        bodies[10][7] = t781;
+        *bodies_10_7 = t781;
         let t782 = fma(-p.m11, t763 * t764, fma(-t54, t773, fma(t60, t772, t59 * t771)));
-        bodies[10][8] = t782;
+        *bodies_10_8 = t782;
         let t783 = fma(
             p.m11,
             t777 - t776,
             fma(t54, t54 * p.izz11, fma(t60, t60 * p.iyy11, t59 * (t59 * p.ixx11))),
         );
-        bodies[10][9] = t783;
+        *bodies_10_9 = t783;
         let t784 = t751 * t779;
         let t785 = t752 * t780;
         let t786 = t750 * t779;
@@ -8883,31 +8973,31 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t794 = t754 * t765;
         let t795 = t753 * t766;
         let t796 = t785 + fma(t750, t778, t784) - (t790 + t791);
-        bodies[10][22] = t796;
+        *bodies_10_22 = t796;
         let t797 = t787 + fma(t751, t781, t786) - (t792 + t793);
-        bodies[10][23] = t797;
+        *bodies_10_23 = t797;
         let t798 = fma(t752, t783, t788 + t789) + (t795 - t794);
-        bodies[10][24] = t798;
+        *bodies_10_24 = t798;
         let t799 = fma(p.m11, t753, fma(-t751, t767, t752 * t766));
-        bodies[10][25] = t799;
+        *bodies_10_25 = t799;
         let t800 = fma(-p.m11, t754, fma(t750, t767, t752 * t765));
-        bodies[10][26] = t800;
+        *bodies_10_26 = t800;
         let t801 = fma(p.m11, t755, -fma(t751, t765, t750 * t766));
-        bodies[10][27] = t801;
-        bodies[10][10] = fma(t758, t780, fma(t757, t779, t756 * t778))
+        *bodies_10_27 = t801;
+        *bodies_10_10 = fma(t758, t780, fma(t757, t779, t756 * t778))
             + fma(-t761, t766, t760 * t767)
             + (fma(-t752, t797, t751 * t798) - fma(t755, t800, t754 * t801));
-        bodies[10][11] = fma(t758, t782, fma(t757, t781, t756 * t779))
+        *bodies_10_11 = fma(t758, t782, fma(t757, t781, t756 * t779))
             - fma(t761, t765, t759 * t767)
             + (fma(-t750, t798, t752 * t796) + fma(-t753, t801, t755 * t799));
-        bodies[10][12] = fma(t758, t783, fma(t757, t782, t756 * t780))
+        *bodies_10_12 = fma(t758, t783, fma(t757, t782, t756 * t780))
             + fma(t759, t766, t760 * t765)
             + (fma(-t751, t796, t750 * t797) + fma(t754, t799, t753 * t800));
-        bodies[10][13] = fma(p.m11, t759, fma(-t757, t767, t758 * t766))
+        *bodies_10_13 = fma(p.m11, t759, fma(-t757, t767, t758 * t766))
             + fma(-t752, t800, t751 * t801);
-        bodies[10][14] = fma(p.m11, t760, fma(t756, t767, t758 * t765))
+        *bodies_10_14 = fma(p.m11, t760, fma(t756, t767, t758 * t765))
             + fma(-t750, t801, t752 * t799);
-        bodies[10][15] = fma(p.m11, t761, -fma(t757, t765, t756 * t766))
+        *bodies_10_15 = fma(p.m11, t761, -fma(t757, t765, t756 * t766))
             + fma(-t751, t799, t750 * t800);
         let t802 = t751 * t780;
         let t803 = t752 * t779;
@@ -8919,41 +9009,41 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t809 = t754 * t766;
         let t810 = t755 * t767;
         let t811 = T::lit(2.0) * (t808 + t809 - t810);
-        bodies[10][16] = t811 + (t804 + t804 - (t808 + t808));
-        bodies[10][17] = fma(t752, t778, -t788) + fma(-t752, t781, t789) + (t794 + t795);
-        bodies[10][18] = fma(-t751, t778, t786) + fma(t751, t783, -t787) - (t793 - t792);
-        bodies[10][19] = t811 + (t806 + t806 - (t809 + t809));
-        bodies[10][20] = fma(t750, t781, -t784) + fma(-t750, t783, t785) - (t791 - t790);
-        bodies[10][21] = t811 + (t807 + t807 + (t810 + t810));
+        *bodies_10_16 = t811 + (t804 + t804 - (t808 + t808));
+        *bodies_10_17 = fma(t752, t778, -t788) + fma(-t752, t781, t789) + (t794 + t795);
+        *bodies_10_18 = fma(-t751, t778, t786) + fma(t751, t783, -t787) - (t793 - t792);
+        *bodies_10_19 = t811 + (t806 + t806 - (t809 + t809));
+        *bodies_10_20 = fma(t750, t781, -t784) + fma(-t750, t783, t785) - (t791 - t790);
+        *bodies_10_21 = t811 + (t807 + t807 + (t810 + t810));
         let t812 = fma(-t56, t81, t738);
         let t813 = fma(t58, t81, t739);
         let t814 = fma(t60, t81, t740);
         let t815 = fma(-t59, t813, t57 * t814);
-        joints[11][3] = t815;
+        *joints_11_3 = t815;
         let t816 = fma(t59, t812, t55 * t814);
-        joints[11][4] = -t816;
+        *joints_11_4 = -t816;
         let t817 = fma(t55, t813, t57 * t812);
-        joints[11][5] = t817;
+        *joints_11_5 = t817;
         let t818 = fma(-t57, t752, t59 * t751);
-        joints[11][6] = t818;
+        *joints_11_6 = t818;
         let t819 = fma(-t59, t750, t55 * t752);
-        joints[11][7] = t819;
+        *joints_11_7 = t819;
         let t820 = fma(-t55, t751, t57 * t750);
-        joints[11][8] = t820;
+        *joints_11_8 = t820;
         let t821 = fma(t752, t816, t751 * t817) - fma(t57, t755, t59 * t754);
-        joints[11][9] = t821;
+        *joints_11_9 = t821;
         let t822 = fma(-t750, t817, t752 * t815) + fma(-t59, t753, t55 * t755);
-        joints[11][10] = t822;
+        *joints_11_10 = t822;
         let t823 = fma(t55, t754, t57 * t753) - fma(t751, t815, t750 * t816);
-        joints[11][11] = t823;
-        joints[11][12] = fma(-t57, t758, t59 * t757) + fma(-t752, t819, t751 * t820);
-        joints[11][13] = fma(-t59, t756, t55 * t758) + fma(-t750, t820, t752 * t818);
-        joints[11][14] = fma(-t55, t757, t57 * t756) + fma(-t751, t818, t750 * t819);
-        joints[11][15] = fma(t758, t816, t757 * t817) + fma(-t57, t761, t59 * t760)
+        *joints_11_11 = t823;
+        *joints_11_12 = fma(-t57, t758, t59 * t757) + fma(-t752, t819, t751 * t820);
+        *joints_11_13 = fma(-t59, t756, t55 * t758) + fma(-t750, t820, t752 * t818);
+        *joints_11_14 = fma(-t55, t757, t57 * t756) + fma(-t751, t818, t750 * t819);
+        *joints_11_15 = fma(t758, t816, t757 * t817) + fma(-t57, t761, t59 * t760)
             + (fma(-t752, t822, t751 * t823) - fma(t755, t819, t754 * t820));
-        joints[11][16] = fma(-t756, t817, t758 * t815) + fma(-t59, t759, t55 * t761)
+        *joints_11_16 = fma(-t756, t817, t758 * t815) + fma(-t59, t759, t55 * t761)
             + (fma(-t750, t823, t752 * t821) + fma(-t753, t820, t755 * t818));
-        joints[11][17] = fma(-t55, t760, t57 * t759) - fma(t757, t815, t756 * t816)
+        *joints_11_17 = fma(-t55, t760, t57 * t759) - fma(t757, t815, t756 * t816)
             + (fma(-t751, t821, t750 * t822) + fma(t754, t818, t753 * t819));
         let t824 = fma(dq12, t55, t750);
         let t825 = fma(dq12, t57, t751);
@@ -8971,11 +9061,11 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t837 = fma(t63, p.l12, t813);
         let t838 = fma(t65, p.l12, t814);
         let t839 = p.m12 * t836;
-        bodies[11][1] = t839;
+        *bodies_11_1 = t839;
         let t840 = p.m12 * t837;
-        bodies[11][2] = -t840;
+        *bodies_11_2 = -t840;
         let t841 = p.m12 * t838;
-        bodies[11][3] = -t841;
+        *bodies_11_3 = -t841;
         let t842 = t55 * p.ixx12;
         let t843 = t61 * p.iyy12;
         let t844 = t62 * p.izz12;
@@ -8987,21 +9077,21 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t850 = t838 * t838;
         let t851 = t850 + (t848 + t849);
         let t852 = fma(p.m12, t851 - t848, fma(t62, t844, fma(t61, t843, t55 * t842)));
-        bodies[11][4] = t852;
+        *bodies_11_4 = t852;
         let t853 = fma(p.m12, t836 * t837, fma(-t64, t844, fma(t63, t843, t57 * t842)));
-        bodies[11][5] = t853;
+        *bodies_11_5 = t853;
         let t854 = fma(p.m12, t836 * t838, fma(t66, t844, fma(t65, t843, t59 * t842)));
-        bodies[11][6] = t854;
+        *bodies_11_6 = t854;
         let t855 = fma(p.m12, t851 - t849, fma(t64, t847, fma(t63, t846, t57 * t845)));
-        bodies[11][7] = t855;
+        *bodies_11_7 = t855;
         let t856 = fma(-p.m12, t837 * t838, fma(-t66, t847, fma(t65, t846, t59 * t845)));
-        bodies[11][8] = t856;
+        *bodies_11_8 = t856;
         let t857 = fma(
             p.m12,
             t851 - t850,
             fma(t66, t66 * p.izz12, fma(t65, t65 * p.iyy12, t59 * (t59 * p.ixx12))),
         );
-        bodies[11][9] = t857;
+        *bodies_11_9 = t857;
         let t858 = t825 * t853;
         let t859 = t826 * t854;
         let t860 = t824 * t853;
@@ -9015,7 +9105,7 @@ pub fn linearisation_vectors<T: crate::Number>(
         let t868 = t828 * t839;
         let t869 = t827 * t840;
         let t870 = t859 + fma(t824, t852, t858) - (t864 + t865);
-        bodies[11][22] = t870;
+        *bodies_11_22 = t870;
         let t871 = t861 + fma(t825, t855, t860) - (t866 + t867);
         [
             t824, t825, t826, t827, t828, t829, t830, t831, t832, t833, t834, t835, t839, t840,
@@ -9023,29 +9113,29 @@ pub fn linearisation_vectors<T: crate::Number>(
             t865, t866, t867, t868, t869, t870, t871,
         ]
     };
-    bodies[11][23] = t871;
+    *bodies_11_23 = t871;
     let t872 = fma(t826, t857, t862 + t863) + (t869 - t868);
-    bodies[11][24] = t872;
+    *bodies_11_24 = t872;
     let t873 = fma(p.m12, t827, fma(-t825, t841, t826 * t840));
-    bodies[11][25] = t873;
+    *bodies_11_25 = t873;
     let t874 = fma(-p.m12, t828, fma(t824, t841, t826 * t839));
-    bodies[11][26] = t874;
+    *bodies_11_26 = t874;
     let t875 = fma(p.m12, t829, -fma(t825, t839, t824 * t840));
-    bodies[11][27] = t875;
-    bodies[11][10] = fma(t832, t854, fma(t831, t853, t830 * t852))
+    *bodies_11_27 = t875;
+    *bodies_11_10 = fma(t832, t854, fma(t831, t853, t830 * t852))
         + fma(-t835, t840, t834 * t841)
         + (fma(-t826, t871, t825 * t872) - fma(t829, t874, t828 * t875));
-    bodies[11][11] = fma(t832, t856, fma(t831, t855, t830 * t853))
+    *bodies_11_11 = fma(t832, t856, fma(t831, t855, t830 * t853))
         - fma(t835, t839, t833 * t841)
         + (fma(-t824, t872, t826 * t870) + fma(-t827, t875, t829 * t873));
-    bodies[11][12] = fma(t832, t857, fma(t831, t856, t830 * t854))
+    *bodies_11_12 = fma(t832, t857, fma(t831, t856, t830 * t854))
         + fma(t833, t840, t834 * t839)
         + (fma(-t825, t870, t824 * t871) + fma(t828, t873, t827 * t874));
-    bodies[11][13] = fma(p.m12, t833, fma(-t831, t841, t832 * t840))
+    *bodies_11_13 = fma(p.m12, t833, fma(-t831, t841, t832 * t840))
         + fma(-t826, t874, t825 * t875);
-    bodies[11][14] = fma(p.m12, t834, fma(t830, t841, t832 * t839))
+    *bodies_11_14 = fma(p.m12, t834, fma(t830, t841, t832 * t839))
         + fma(-t824, t875, t826 * t873);
-    bodies[11][15] = fma(p.m12, t835, -fma(t831, t839, t830 * t840))
+    *bodies_11_15 = fma(p.m12, t835, -fma(t831, t839, t830 * t840))
         + fma(-t825, t873, t824 * t874);
     let t876 = t825 * t854;
     let t877 = t826 * t853;
@@ -9057,12 +9147,12 @@ pub fn linearisation_vectors<T: crate::Number>(
     let t883 = t828 * t840;
     let t884 = t829 * t841;
     let t885 = T::lit(2.0) * (t882 + t883 - t884);
-    bodies[11][16] = t885 + (t878 + t878 - (t882 + t882));
-    bodies[11][17] = fma(t826, t852, -t862) + fma(-t826, t855, t863) + (t868 + t869);
-    bodies[11][18] = fma(-t825, t852, t860) + fma(t825, t857, -t861) - (t867 - t866);
-    bodies[11][19] = t885 + (t880 + t880 - (t883 + t883));
-    bodies[11][20] = fma(t824, t855, -t858) + fma(-t824, t857, t859) - (t865 - t864);
-    bodies[11][21] = t885 + (t881 + t881 + (t884 + t884));
+    *bodies_11_16 = t885 + (t878 + t878 - (t882 + t882));
+    *bodies_11_17 = fma(t826, t852, -t862) + fma(-t826, t855, t863) + (t868 + t869);
+    *bodies_11_18 = fma(-t825, t852, t860) + fma(t825, t857, -t861) - (t867 - t866);
+    *bodies_11_19 = t885 + (t880 + t880 - (t883 + t883));
+    *bodies_11_20 = fma(t824, t855, -t858) + fma(-t824, t857, t859) - (t865 - t864);
+    *bodies_11_21 = t885 + (t881 + t881 + (t884 + t884));
 }
 /// The tree of [`linearisation_vectors`]' bodies: each body's parent body.
 pub(crate) const RECURSION_PARENT: [Option<usize>; 12] = [
