@@ -186,9 +186,8 @@ fn sum_subtrees<T: Number, const NB: usize>(bodies: &mut [[T; BODY]; NB], parent
     }
 }
 
-/// Steps 2 and 3, joint by joint: joint i's α, β, γ and δ from its subtree, then at once its pairs, so that they
-/// are read from registers instead of a table of every joint's (`rows_and_pairs` then leaves nothing behind but
-/// what `put` keeps).
+/// Steps 2 and 3, joint by joint: joint i's α, β, γ and δ from its subtree, then at once its pairs, which read
+/// them from registers instead of from a table of every joint's.
 #[inline(always)]
 fn rows_and_pairs<T: Number, const N: usize, const NB: usize>(
     subtree: &[[T; BODY]; NB],
