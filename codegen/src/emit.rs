@@ -1143,25 +1143,28 @@ pub fn module(
             // place), and the solve writes each row of the Jacobians straight into the returned matrices: moving
             // kilobytes of arrays between locals cost `chain_12`'s `forward_dynamics_jacobians` about 5 %.
             let tables = quote!(&RECURSION_PARENT, joints, &RECURSION_BODY, &RECURSION_ABOVE);
-            let buffers = quote! {
-                let mut bodies = [[T::lit(0.0); crate::recursion::BODY]; #nb];
-                let mut joints = [[T::lit(0.0); crate::recursion::JOINT]; DOF];
-                let (bodies, joints) = (&mut bodies, &mut joints);
-            };
+            // The arrays the vectors are written into are zeroed together, in one call of `memset`.
             let body = quote! {
                 let _ = tau;
-                #buffers
+                let mut scratch =
+                    ([[T::lit(0.0); crate::recursion::BODY]; #nb], [[T::lit(0.0); crate::recursion::JOINT]; DOF]);
+                let (bodies, joints) = &mut scratch;
                 linearisation_vectors(p, q, qd, qdd, bodies, joints);
                 crate::recursion::linearisation(bodies, #tables)
             };
+            // And here with the Jacobians' rows.
             jacobian_rows = Some(quote! {
-                #buffers
+                let mut scratch = (
+                    [[T::lit(0.0); crate::recursion::BODY]; #nb],
+                    [[T::lit(0.0); crate::recursion::JOINT]; DOF],
+                    [[T::lit(0.0); 2 * DOF]; DOF],
+                );
+                let (bodies, joints, x) = &mut scratch;
                 linearisation_vectors(p, q, qd, &qdd, bodies, joints);
-                let mut x = [[T::zero(); 2 * DOF]; DOF];
-                crate::recursion::jacobian_rows(bodies, #tables, &mut x);
+                crate::recursion::jacobian_rows(bodies, #tables, x);
                 let mut out = (qdd, nalgebra::SMatrix::zeros(), nalgebra::SMatrix::zeros());
                 let (_, dq, dqd) = &mut out;
-                factor.solve_rows(&mut x, |i, row| crate::ldl::split_row(dq, dqd, i, row))?;
+                factor.solve_rows(x, |i, row| crate::ldl::split_row(dq, dqd, i, row))?;
                 Ok(out)
             });
             along_the_tree = factor_along_the_tree(&r.above);

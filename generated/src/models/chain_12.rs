@@ -9182,9 +9182,11 @@ pub fn linearisation_terms<T: crate::Number>(
     nalgebra::SMatrix<T, DOF, DOF>,
 ) {
     let _ = tau;
-    let mut bodies = [[T::lit(0.0); crate::recursion::BODY]; 12];
-    let mut joints = [[T::lit(0.0); crate::recursion::JOINT]; DOF];
-    let (bodies, joints) = (&mut bodies, &mut joints);
+    let mut scratch = (
+        [[T::lit(0.0); crate::recursion::BODY]; 12],
+        [[T::lit(0.0); crate::recursion::JOINT]; DOF],
+    );
+    let (bodies, joints) = &mut scratch;
     linearisation_vectors(p, q, qd, qdd, bodies, joints);
     crate::recursion::linearisation(
         bodies, &RECURSION_PARENT, joints, &RECURSION_BODY, &RECURSION_ABOVE,
@@ -9212,18 +9214,19 @@ pub fn forward_dynamics_jacobians<T: crate::Real>(
     let factor = crate::LdlFactor::new(m);
     let factor = factor.as_ref().map_err(|e| *e)?;
     let qdd = factor.solve(*rhs)?;
-    let mut bodies = [[T::lit(0.0); crate::recursion::BODY]; 12];
-    let mut joints = [[T::lit(0.0); crate::recursion::JOINT]; DOF];
-    let (bodies, joints) = (&mut bodies, &mut joints);
+    let mut scratch = (
+        [[T::lit(0.0); crate::recursion::BODY]; 12],
+        [[T::lit(0.0); crate::recursion::JOINT]; DOF],
+        [[T::lit(0.0); 2 * DOF]; DOF],
+    );
+    let (bodies, joints, x) = &mut scratch;
     linearisation_vectors(p, q, qd, &qdd, bodies, joints);
-    let mut x = [[T::zero(); 2 * DOF]; DOF];
     crate::recursion::jacobian_rows(
-        bodies, &RECURSION_PARENT, joints, &RECURSION_BODY, &RECURSION_ABOVE,
-        &mut x,
+        bodies, &RECURSION_PARENT, joints, &RECURSION_BODY, &RECURSION_ABOVE, x,
     );
     let mut out = (qdd, nalgebra::SMatrix::zeros(), nalgebra::SMatrix::zeros());
     let (_, dq, dqd) = &mut out;
-    factor.solve_rows(&mut x, |i, row| crate::ldl::split_row(dq, dqd, i, row))?;
+    factor.solve_rows(x, |i, row| crate::ldl::split_row(dq, dqd, i, row))?;
     Ok(out)
 }
 /// The number of inertial parameters θ (the masses and inertias the model declares).
