@@ -647,6 +647,22 @@ pub fn module(
         });
         functions.borrow_mut().push(Function { name: name.to_string(), cost, form, alternatives });
     };
+    // A straight-line body as the tokens of a function's body: the arguments' bindings, `unpack` (statements of the
+    // caller's), the body's statements (spliced in apart by `render`) and `result` of its outputs.
+    let function_body = |body: Body,
+                         args: &TokenStream,
+                         unpack: TokenStream,
+                         result: &dyn Fn(Vec<TokenStream>) -> TokenStream|
+     -> TokenStream {
+        let binds = bindings(model, &body.reads, args);
+        let lets = {
+            let mut bodies = bodies.borrow_mut();
+            bodies.push(body.lets);
+            crate::render::placeholder_statement(bodies.len() - 1)
+        };
+        let result = result(body.outputs);
+        quote!(#binds #unpack #lets #result)
+    };
     // Emits the cheapest of `candidates`, whose operation counts are `costs`, and returns its count. On a tie the
     // earlier one wins (the closed form first). Only the winner is turned into tokens: the others are counted,
     // which for a large model is a small part of the work.
@@ -668,16 +684,11 @@ pub fn module(
             .collect();
         let (form, program) = &candidates[best];
         let (body, form) = (program_body(model, program), *form);
-        let binds = bindings(model, &body.reads, &args);
-        let lets = {
-            let mut bodies = bodies.borrow_mut();
-            bodies.push(body.lets);
-            crate::render::placeholder_statement(bodies.len() - 1)
-        };
-        let result = wrap(body.outputs);
+        let cost = body.cost;
+        let code = function_body(body, &args, quote!(), wrap);
         let built = format!("Built from the {} form", form.label());
-        push_function(name, doc, &args, ret, quote!(#binds #lets #result), (body.cost, form, built), alternatives);
-        Some(body.cost)
+        push_function(name, doc, &args, ret, code, (cost, form, built), alternatives);
+        Some(cost)
     };
     let emit_choice = |name: &str,
                        doc: &str,
@@ -1107,80 +1118,70 @@ pub fn module(
         let program = s.program(&outputs);
         let vectors = program_body_into(model, &program, &destination);
         let vector_cost = vectors.cost;
-        {
-            let binds = bindings(model, &vectors.reads, &vec_args);
-            let lets = {
-                let mut bodies = bodies.borrow_mut();
-                bodies.push(vectors.lets);
-                crate::render::placeholder_statement(bodies.len() - 1)
-            };
-            let built = format!("Built from the {} form", Form::Recursive.label());
-            let what = (vector_cost, Form::Recursive, built);
-            push_function(
-                "linearisation_vectors",
-                vec_doc,
-                &vec_args,
-                quote!(),
-                quote!(#binds #unpack #lets),
-                what,
-                Vec::new(),
+        let code = function_body(vectors, &vec_args, unpack, &|_| quote!());
+        let built = format!("Built from the {} form", Form::Recursive.label());
+        push_function(
+            "linearisation_vectors",
+            vec_doc,
+            &vec_args,
+            quote!(),
+            code,
+            (vector_cost, Form::Recursive, built),
+            Vec::new(),
+        );
+        let parent = r.parent.iter().map(option_tokens);
+        let above = r.above.iter().map(option_tokens);
+        let body_of = r.body.iter().map(|b| Literal::usize_unsuffixed(*b));
+        // The tree's tables once, for `linearisation_terms`, `forward_dynamics_jacobians` and its factor.
+        items.borrow_mut().extend(quote! {
+            /// The tree of [`linearisation_vectors`]' bodies: each body's parent body.
+            pub(crate) const RECURSION_PARENT: [Option<usize>; #nb] = [#(#parent),*];
+            /// The body of each rate's joint.
+            pub(crate) const RECURSION_BODY: [usize; DOF] = [#(#body_of),*];
+            /// For each rate, the rate of the nearest moving joint above it (the tree of the joints).
+            pub(crate) const RECURSION_ABOVE: [Option<usize>; DOF] = [#(#above),*];
+        });
+        // The vectors are used where `linearisation_vectors` returns them (the loops take the subtree sums in
+        // place), and the solve writes each row of the Jacobians straight into the returned matrices: moving
+        // kilobytes of arrays between locals cost `chain_12`'s `forward_dynamics_jacobians` about 5 %.
+        let tables = quote!(&RECURSION_PARENT, joints, &RECURSION_BODY, &RECURSION_ABOVE);
+        // The arrays the vectors are written into are zeroed together, in one call of `memset`.
+        let body = quote! {
+            let _ = tau;
+            let mut scratch =
+                ([[T::lit(0.0); crate::recursion::BODY]; #nb], [[T::lit(0.0); crate::recursion::JOINT]; DOF]);
+            let (bodies, joints) = &mut scratch;
+            linearisation_vectors(p, q, qd, qdd, bodies, joints);
+            crate::recursion::linearisation(bodies, #tables)
+        };
+        // Here the Jacobians' rows are zeroed in the same call.
+        jacobian_rows = Some(quote! {
+            let mut scratch = (
+                [[T::lit(0.0); crate::recursion::BODY]; #nb],
+                [[T::lit(0.0); crate::recursion::JOINT]; DOF],
+                [[T::lit(0.0); 2 * DOF]; DOF],
             );
-        }
-        {
-            let parent = r.parent.iter().map(option_tokens);
-            let above = r.above.iter().map(option_tokens);
-            let body_of = r.body.iter().map(|b| Literal::usize_unsuffixed(*b));
-            // The tree's tables once, for `linearisation_terms`, `forward_dynamics_jacobians` and its factor.
-            items.borrow_mut().extend(quote! {
-                /// The tree of [`linearisation_vectors`]' bodies: each body's parent body.
-                pub(crate) const RECURSION_PARENT: [Option<usize>; #nb] = [#(#parent),*];
-                /// The body of each rate's joint.
-                pub(crate) const RECURSION_BODY: [usize; DOF] = [#(#body_of),*];
-                /// For each rate, the rate of the nearest moving joint above it (the tree of the joints).
-                pub(crate) const RECURSION_ABOVE: [Option<usize>; DOF] = [#(#above),*];
-            });
-            // The vectors are used where `linearisation_vectors` returns them (the loops take the subtree sums in
-            // place), and the solve writes each row of the Jacobians straight into the returned matrices: moving
-            // kilobytes of arrays between locals cost `chain_12`'s `forward_dynamics_jacobians` about 5 %.
-            let tables = quote!(&RECURSION_PARENT, joints, &RECURSION_BODY, &RECURSION_ABOVE);
-            // The arrays the vectors are written into are zeroed together, in one call of `memset`.
-            let body = quote! {
-                let _ = tau;
-                let mut scratch =
-                    ([[T::lit(0.0); crate::recursion::BODY]; #nb], [[T::lit(0.0); crate::recursion::JOINT]; DOF]);
-                let (bodies, joints) = &mut scratch;
-                linearisation_vectors(p, q, qd, qdd, bodies, joints);
-                crate::recursion::linearisation(bodies, #tables)
-            };
-            // And here with the Jacobians' rows.
-            jacobian_rows = Some(quote! {
-                let mut scratch = (
-                    [[T::lit(0.0); crate::recursion::BODY]; #nb],
-                    [[T::lit(0.0); crate::recursion::JOINT]; DOF],
-                    [[T::lit(0.0); 2 * DOF]; DOF],
-                );
-                let (bodies, joints, x) = &mut scratch;
-                linearisation_vectors(p, q, qd, &qdd, bodies, joints);
-                crate::recursion::jacobian_rows(bodies, #tables, x);
-                let mut out = (qdd, nalgebra::SMatrix::zeros(), nalgebra::SMatrix::zeros());
-                let (_, dq, dqd) = &mut out;
-                factor.solve_rows(x, |i, row| crate::ldl::split_row(dq, dqd, i, row))?;
-                Ok(out)
-            });
-            along_the_tree = factor_along_the_tree(&r.above);
-            let alternatives: Vec<(Form, Cost)> = lin_candidates.iter().map(|(f, prog)| (*f, prog.cost())).collect();
-            let on = Form::Composed("`linearisation_vectors` and loops over the subtrees and the pairs of joints");
-            let built = "Built on `linearisation_vectors` and the loops of `generated::recursion`".to_string();
-            push_function(
-                "linearisation_terms",
-                lin_doc,
-                &lin_args,
-                lin_ret,
-                body,
-                (vector_cost + r.loops, on, built),
-                alternatives,
-            );
-        }
+            let (bodies, joints, x) = &mut scratch;
+            linearisation_vectors(p, q, qd, &qdd, bodies, joints);
+            crate::recursion::jacobian_rows(bodies, #tables, x);
+            let mut out = (qdd, nalgebra::SMatrix::zeros(), nalgebra::SMatrix::zeros());
+            let (_, dq, dqd) = &mut out;
+            factor.solve_rows(x, |i, row| crate::ldl::split_row(dq, dqd, i, row))?;
+            Ok(out)
+        });
+        along_the_tree = factor_along_the_tree(&r.above);
+        let alternatives: Vec<(Form, Cost)> = lin_candidates.iter().map(|(f, prog)| (*f, prog.cost())).collect();
+        let on = Form::Composed("`linearisation_vectors` and loops over the subtrees and the pairs of joints");
+        let built = "Built on `linearisation_vectors` and the loops of `generated::recursion`".to_string();
+        push_function(
+            "linearisation_terms",
+            lin_doc,
+            &lin_args,
+            lin_ret,
+            body,
+            (vector_cost + r.loops, on, built),
+            alternatives,
+        );
     } else if !lin_candidates.is_empty() {
         emit_choice("linearisation_terms", lin_doc, lin_args, lin_ret, lin_candidates, &move |o: Vec<TokenStream>| {
             let (a, b, c) = (storage(&o[..nn], n, n), storage(&o[nn..2 * nn], n, n), storage(&o[2 * nn..], n, n));

@@ -153,16 +153,8 @@ pub(crate) fn split_row<T: Real, const N: usize, const W: usize>(
     row: &[T; W],
 ) {
     let (a, b) = row.split_at(N.min(W));
-    for (column, &x) in first.data.0.iter_mut().zip(a) {
-        if let Some(slot) = column.get_mut(i) {
-            *slot = x;
-        }
-    }
-    for (column, &x) in second.data.0.iter_mut().zip(b) {
-        if let Some(slot) = column.get_mut(i) {
-            *slot = x;
-        }
-    }
+    put_row(first, i, a);
+    put_row(second, i, b);
 }
 
 /// The columns of `b` held by rows (row i holds entry i of every column), the layout the solves work in.
@@ -187,13 +179,10 @@ pub(crate) fn finite_rows<T: Real, const N: usize, const C: usize>(rows: &[[T; C
     }
 }
 
-/// Writes `row` as row `i` of `solution` (the solves hold their unknowns by rows, the matrices by columns).
+/// Writes `row` as row `i` of `solution`, entry k in column k (the solves hold their unknowns by rows, the
+/// matrices by columns).
 #[inline(always)]
-pub(crate) fn put_row<T: Real, const N: usize, const C: usize>(
-    solution: &mut SMatrix<T, N, C>,
-    i: usize,
-    row: &[T; C],
-) {
+pub(crate) fn put_row<T: Real, const N: usize, const C: usize>(solution: &mut SMatrix<T, N, C>, i: usize, row: &[T]) {
     for (column, &x) in solution.data.0.iter_mut().zip(row.iter()) {
         if let Some(slot) = column.get_mut(i) {
             *slot = x;
